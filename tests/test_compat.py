@@ -222,16 +222,16 @@ def test_measurement_jacobians_match_finite_differences(rng, channel):
 def test_moment_relation_jacobians(rng, channel):
     x = np.concatenate([_random_state(rng), rng.normal(0.0, 0.3, len(km.MOMENT_STATES))])
     assert len(x) == len(km.state_names(True, True, True))
-    aux = (17.0, 0.24, 0.03, -0.02)  # Q, b / 2V, control, rudder
+    aux = (17.0, 0.24, 0.03, -0.02)  # Q, b / 2V, control, rudder (pitch: measured CN)
     y, h = km.measurement(channel, x, aux)
     h_fd = _fd_jacobian(lambda z: km.measurement(channel, z, aux)[0], x)
     air = np.r_[km.U:km.PSI + 1, km.WN:km.WD + 1]  # the states beta and alpha depend on
     other = np.setdiff1d(np.arange(len(x)), air)
     np.testing.assert_allclose(h[other], h_fd[other], atol=1e-7, rtol=1e-6)
-    if channel == "moment_m":
-        np.testing.assert_allclose(h[air], h_fd[air], atol=1e-7, rtol=1e-6)
-    else:  # beta enters as an input: the lateral relations do not update sideslip or wind
-        assert np.all(h[air] == 0.0) and np.any(h_fd[air] != 0.0)
+    # no relation updates the air data: sideslip enters the lateral ones as an input (a
+    # gradient there would be nonzero), the pitch one has the measured CN instead of alpha
+    assert np.all(h[air] == 0.0)
+    assert (channel == "moment_m") == np.all(h_fd[air] == 0.0)
     # 0 = rate_dot - Q (theta . regressors) with the rate_dot column 1
     rate_dot = {"moment_l": km.PD, "moment_m": km.QD, "moment_n": km.RD}[channel]
     assert h[rate_dot] == 1.0

@@ -33,24 +33,25 @@ with a DataWarning that gives the span; a gap inside the record stays as rows wi
 
 Accuracy and what limits it (bench/compat_accuracy.py, R^2 of the airborne rows against the
 JSBSim truth; crosswind / microburst scenarios, default options of the compatibility check):
-- Cl 0.98 / 0.93, Cm 0.89 / 0.71, Cn 0.96 / 0.85 (Cx 0.91 / 0.97, Cy 0.99 / 0.88, CN 0.98 / 0.99)
-  with the state at 8 Hz and the normal-force relation (the defaults for the 737).
-  On the calm scenario the lateral truth is nearly constant and its R^2 means nothing; Cm there
-  is -1.4 (a pitching moment that hardly varies, against the smoother's noise).
-- The moments are limited by the angular accelerations (R^2 p_dot 0.97 / 0.87, q_dot 0.88 /
-  0.63, r_dot 0.91 / 0.71): no rate gyro is recorded, so they come from the 4-Hz pitch and roll
+- Cl 0.98 / 0.93, Cm 0.94 / 0.86, Cn 0.96 / 0.85 (Cx 0.91 / 0.97, Cy 0.99 / 0.88, CN 0.98 / 0.99)
+  with the state at 8 Hz, the normal-force relation and the three moment relations (the
+  defaults for the 737). On the calm scenario the lateral truth is nearly constant and its R^2
+  means nothing; Cm there is 0.61 (a pitching moment that hardly varies, against the smoother's
+  noise).
+- The moments are limited by the angular accelerations (R^2 p_dot 0.97 / 0.90, q_dot 0.95 /
+  0.83, r_dot 0.94 / 0.77): no rate gyro is recorded, so they come from the 4-Hz pitch and roll
   attitudes (0.35 deg LSB) and the 1-Hz heading, from a_y (side-force relation) and the 8-Hz a_N
-  through the velocity kinematics, and for roll and yaw from the moment relations in the 4-Hz
-  controls (:mod:`neurofuzzy.flight.compat`, "Moment relation": Cl 0.95 / 0.85 and Cn 0.85 /
-  0.62 without them). With the truth's angular accelerations (at the state's rows) Cl, Cm, Cn
-  reach 1.00 on both. Against the
-  truth low-passed to the record's 2-Hz Nyquist band (``coefficient_r2(truth_bandwidth=2)``) Cm
-  is 0.90 / 0.76 and Cn 0.94 / 0.83: the loss lies mostly inside the band the record covers.
-- Pitch: q_dot rests on the 4-Hz pitch attitude alone (the vane and airspeed are 1 Hz). A linear
-  model in alpha, q and the recorded elevator fitted to the true q_dot explains only 0.83 / 0.56
-  of it with the smoothed alpha and q (0.95 / 0.77 with the true ones): the fast part of alpha
-  (vertical gusts) is not in the record. The pitch moment relation (``moment_relation``
-  with ``"pitch"``) lifts Cm to 0.90 / 0.82 at the cost of W_z (1.17 kt on the microburst).
+  through the velocity kinematics, and from the moment relations in the 4-Hz controls
+  (:mod:`neurofuzzy.flight.compat`, "Moment relation": Cl 0.95 / 0.85, Cm 0.89 / 0.71 and Cn
+  0.85 / 0.62 without them). With the truth's angular accelerations (at the state's rows) Cl,
+  Cm, Cn reach 1.00 on both. Against the truth low-passed to the record's 2-Hz Nyquist band
+  (``coefficient_r2(truth_bandwidth=2)``) the loss lies mostly inside the band the record covers.
+- Pitch: q_dot rests on the 4-Hz pitch attitude (the vane and airspeed are 1 Hz) and on the
+  pitch relation in the elevator and the 8-Hz measured CN. Fitted to the true q_dot by least
+  squares at the elevator samples, a linear model in alpha, q and the elevator with the true
+  alpha and q explains 0.97 / 0.82 of it (0.96 / 0.74 with the measured CN for alpha); adding the
+  flap, thrust and alpha_dot, 0.99 / 0.97: what the relation's slowly varying m_0 does not follow
+  between the flap and thrust changes stays out of Cm.
 - Rows: the state is interpolated (PCHIP) from its 4-Hz rows to the accelerometer samples half a
   sample away; with ``reconstruct(..., output_rate=8)`` every a_x sample is a smoothed row and
   Cl 0.98 / 0.93, Cn 0.96 / 0.85 (Cm unchanged).

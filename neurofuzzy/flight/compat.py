@@ -54,32 +54,41 @@ parameter estimation as in Jategaonkar 2015 sec. 7.2)
 
     0 = p_dot - Q_l (l_0 + l_b beta + l_p p b/(2V) + l_r r b/(2V) + l_da da + l_dr dr),  Q_l = qbar S b / Ixx
 
-with r_dot and n_* (Izz) alike, and optionally 0 = q_dot - Q_m (m_0 + m_a alpha + m_q q cbar/(2V)
-+ m_de de) at the elevator samples (Iyy, cbar); qbar and V from the recorded air data. The
+with r_dot and n_* (Izz) alike, and 0 = q_dot - Q_m (m_0 + m_N CN_m + m_q q cbar/(2V) + m_de de)
+at the elevator samples (Iyy, cbar); qbar and V from the recorded air data. The
 parameters are states that start at 0 (no prior aerodynamic model; they absorb the inertia
 coupling through Ixz too), so the relation says only that the angular accelerations follow
 the recorded controls, sideslip and rates linearly with slowly varying gains; the biases
-l_0, m_0, n_0 follow trims, flaps and thrust asymmetry. Sideslip enters the lateral relations as
-an input (zero gradient): coupled, the relations traded beta against the side-force relation
-(all three relations coupled: W_y 1.1 -> 3.6 kt, beta 0.42 -> 1.47 deg RMS on the default
-scenario). The pitch relation is coupled through alpha (the vane fixes alpha's scale).
+l_0, m_0, n_0 follow trims, flaps and thrust asymmetry. By default each relation runs where
+the record has its controls (da and dr; de). The air data enter only as inputs (zero
+gradient), so the relations never move the wind: sideslip in the lateral relations (coupled,
+they traded beta against the side-force relation: all three relations coupled, W_y 1.1 -> 3.6
+kt, beta 0.42 -> 1.47 deg RMS on the default scenario), and in pitch the measured normal-force
+coefficient CN_m = a_N / (qbar S / m) in place of alpha: alpha's pitching moment is
+Cma alpha = (Cma / CNa) CN about the aerodynamic centre, and the 8-Hz accelerometer sees the
+vertical gusts between the 1-Hz vane samples, which the filter's alpha smooths away.
 Measured (bench/compat_accuracy.py, R^2 against the truth on the crosswind / microburst
-scenarios; without -> with the roll and yaw relations, the default): p_dot 0.94 / 0.83 -> 0.97 /
+scenarios; without -> with the roll and yaw relations): p_dot 0.94 / 0.83 -> 0.97 /
 0.87, r_dot 0.83 / 0.55 -> 0.91 / 0.71, Cl 0.95 / 0.85 -> 0.97 / 0.91, Cn 0.85 / 0.62 -> 0.94 /
 0.81; p, r RMS 0.20, 0.13 -> 0.17, 0.13 deg/s and W_y 1.25 -> 0.78 kt, beta 0.50 -> 0.30 deg on
 the crosswind, the wind and biases otherwise within 0.05 kt and 0.0006 g of the run without;
 insensitive to the relation's noise between 0.002 and 0.01 rad/s^2 (default 0.005, a fraction of
-the 0.4-4 deg/s^2 the angular accelerations reach in turbulence). The pitch relation adds q_dot
-0.88 / 0.63 / -1.4 (calm) -> 0.90 / 0.80 / 0.64 and Cm 0.86 / 0.70 / -1.4 -> 0.90 / 0.82 / 0.64,
-but W_z 0.62 -> 1.17 kt on the microburst and 0.29 -> 0.75 kt in calm air (the pitching moment
-of flaps, thrust and flare that m_0 does not follow goes into alpha): hence an option. The
-coefficients derived from these accelerations carry the linear structure only as far as the data
-do not contradict it (the pseudo-measurement noise). Regressed on the true beta, p, r and
+the 0.4-4 deg/s^2 the angular accelerations reach in turbulence). The pitch relation then adds
+(crosswind / microburst / calm) q_dot 0.895 / 0.61 / -1.39 -> 0.949 / 0.83 / 0.63 and Cm 0.891 /
+0.706 / -1.4 -> 0.941 / 0.855 / 0.61, q 0.12 / 0.08 / 0.10 -> 0.10 / 0.05 / 0.05 deg/s RMS, with
+W_z 0.91 / 0.46 / 0.60 -> 0.85 / 0.45 / 0.62 kt. An earlier form with the filter's alpha as a
+coupled regressor reached Cm 0.94 / 0.86 / 0.56 but moved W_z to 0.72 / 0.99 / 1.32 kt (the
+pitching moment of flaps, thrust and flare that m_0 does not follow went into alpha); with alpha
+as a zero-gradient input, Cm 0.934 / 0.855 / 0.53. Adding alpha beside CN_m, alpha_dot (from
+the differenced a_N) or the thrust's pitching moment (from the interpolated N2) changed Cm by
+less than 0.01: not kept. The coefficients derived from these accelerations carry the linear
+structure only as far as the data do not contradict it (the pseudo-measurement noise). Regressed on the true beta, p, r and
 controls (an earlier version of the scenarios), Cnb came out 0.215 -> 0.230 (truth 0.275) and
 Cndr -0.149 -> -0.165 (-0.200) on the crosswind, Cndr -0.145 -> -0.110 on the microburst: the
 relation restores fast content, not the regression derivatives' full magnitude. The A330 climb
 (737 inertia with the A330's geometry; the gains absorb the scale): wind speed 1.80 -> 1.84 kt,
-direction 3.90 -> 3.89 deg RMS against the recorded wind, biases within 0.0001 g.
+direction 3.90 -> 3.89 deg RMS against the recorded wind, biases within 0.0001 g. The pitch
+relation added on it moves them by less than 0.06 kt, 0.06 deg and 0.0001 g.
 
 Recorded wind. ``wind_speed``/``wind_from`` (computed by the air-data computer assuming zero
 sideslip) are never fed to the filter unless ``recorded_wind=True``; :func:`wind_table` compares
@@ -161,7 +170,7 @@ class CompatOptions:
         normal_force_prior: (mean, std) of CNa [1/rad]; ``None``: the aircraft config's.
         moment_relation: axes (``"roll"``, ``"pitch"``, ``"yaw"``) with a moment relation on the
             angular acceleration (module docstring, "Moment relation"); ``None`` (default): roll
-            and yaw when the record has da and dr; ``()``: none. Its noise is
+            and yaw when the record has da and dr, pitch when it has de; ``()``: none. Its noise is
             ``measurement_std["moment_l" / "moment_m" / "moment_n"]`` [rad/s^2].
         std0_moment, std0_moment_damping: prior 1-sigma (mean 0) of the moment-relation
             parameters, and of the rate derivatives l_p, l_r / m_q / n_p, n_r (roll, pitch, yaw).
@@ -367,10 +376,12 @@ def _check_record(record, side_force: bool, moment: tuple[str, ...] = ()) -> Non
 
 def _moment_axes(record, opts: CompatOptions) -> tuple[str, ...]:
     """The axes of the moment relation: the option, or where it is None roll and yaw when the
-    record has both da and dr."""
+    record has both da and dr, and pitch when it has de."""
     if opts.moment_relation is not None:
         return tuple(opts.moment_relation)
-    return ("roll", "yaw") if "da" in record and "dr" in record else ()
+    lateral = "da" in record and "dr" in record
+    recorded = {"roll": lateral, "pitch": "de" in record, "yaw": lateral}
+    return tuple(axis for axis in MOMENT_AXES if recorded[axis])
 
 
 def _true_airspeed(record) -> tuple[np.ndarray, np.ndarray]:
@@ -483,11 +494,15 @@ def _measurement_channels(record, opts: CompatOptions, aircraft: Aircraft, side_
 def _moment_channels(record, aircraft: Aircraft, axes) -> dict:
     """Pseudo-measurements of the moment relations of ``axes`` at the control samples (airborne)."""
     t_va, va = _true_airspeed(record)
+    t_an, a_n = _samples(record, "a_N")
+    # CN_m = a_N / (qbar S / m) = a_N / (k V^2): the normal-force coefficient the 8-Hz accelerometer
+    # measures (its bias over k V^2 goes into m_0)
+    cn_measured = a_n / (_side_force_factor(record, t_an, aircraft) * np.interp(t_an, t_va, va) ** 2)
     out = {}
-    for name, control, others, length, inertia in (
-        ("moment_l", "da", ("dr",), aircraft.b, aircraft.Ixx),
-        ("moment_m", "de", (), aircraft.cbar, aircraft.Iyy),
-        ("moment_n", "da", ("dr",), aircraft.b, aircraft.Izz),
+    for name, control, second, length, inertia in (
+        ("moment_l", "da", lambda t: np.interp(t, *_samples(record, "dr")), aircraft.b, aircraft.Ixx),
+        ("moment_m", "de", lambda t: np.interp(t, t_an, cn_measured), aircraft.cbar, aircraft.Iyy),
+        ("moment_n", "da", lambda t: np.interp(t, *_samples(record, "dr")), aircraft.b, aircraft.Izz),
     ):
         if name not in (MOMENT_AXES[a][0] for a in axes):
             continue
@@ -497,8 +512,7 @@ def _moment_channels(record, aircraft: Aircraft, axes) -> dict:
         speed = np.interp(t, t_va, va)
         # Q = qbar S l / I = (rho S / (2 m)) m V^2 l / I
         gain = _side_force_factor(record, t, aircraft) * aircraft.mass * speed**2 * length / inertia
-        extra = [np.interp(t, *_samples(record, c)) for c in others] or [np.zeros(len(t))]
-        out[name] = (t, np.zeros(len(t)), gain, length / (2.0 * speed), u, *extra)
+        out[name] = (t, np.zeros(len(t)), gain, length / (2.0 * speed), u, second(t))
     return out
 
 

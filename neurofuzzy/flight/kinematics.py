@@ -59,7 +59,7 @@ NORMAL_FORCE_STATES = ("CN0", "CNa")
 # Moment-relation parameters: equivalent coefficients of p_dot, q_dot, r_dot (see measurement()).
 MOMENT_STATES = (
     "l_0", "l_b", "l_p", "l_r", "l_da", "l_dr",
-    "m_0", "m_a", "m_q", "m_de",
+    "m_0", "m_N", "m_q", "m_de",
     "n_0", "n_b", "n_p", "n_r", "n_da", "n_dr",
 )
 
@@ -257,7 +257,8 @@ def measurement(channel: str, x: np.ndarray, aux: tuple[float, float] = (0.0, 0.
         aux: for ``a_y`` (side-force relation) ``(rudder dr [rad], k = rho S / (2 m) [1/m])``,
             for ``a_N`` (normal-force relation) ``(unused, k)``; for the moment relations
             ``moment_l``/``moment_n`` ``(Q [1/s^2], s = b / (2 V) [s], da, dr [rad])`` and
-            ``moment_m`` ``(Q, s = cbar / (2 V), de, unused)`` with ``Q = qbar S l / I`` of that
+            ``moment_m`` ``(Q, s = cbar / (2 V), de, CN_m)`` (``CN_m = a_N / (qbar S / m)``, the
+            normal-force coefficient the accelerometer measures) with ``Q = qbar S l / I`` of that
             axis (l = b or cbar) from the recorded air data; unused otherwise.
 
     Returns: ``(y, h)`` with ``h (n,)`` = dy/dx.
@@ -332,12 +333,12 @@ def measurement(channel: str, x: np.ndarray, aux: tuple[float, float] = (0.0, 0.
         h[i0:i0 + 6] = -qf * phi_reg
         return x[rate] - qf * (theta @ phi_reg), h
     if channel == "moment_m":
-        # 0 = q_dot - Q (m_0 + m_a alpha + m_q q s + m_de de)
-        qf, sc, de = aux[0], aux[1], aux[2]
-        phi_reg = np.array([1.0, alpha, x[Q] * sc, de])  # (4,) regressors
+        # 0 = q_dot - Q (m_0 + m_N CN_m + m_q q s + m_de de): CN_m, measured, stands in for alpha
+        qf, sc, de, cn = aux
+        phi_reg = np.array([1.0, cn, x[Q] * sc, de])  # (4,) regressors
         theta = x[M0:M0 + 4]
-        h = -qf * theta[1] * G[1]
-        h[QD] += 1.0
+        h = np.zeros(n)
+        h[QD] = 1.0
         h[Q] -= qf * theta[2] * sc
         h[M0:M0 + 4] = -qf * phi_reg
         return x[QD] - qf * (theta @ phi_reg), h
