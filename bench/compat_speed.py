@@ -100,7 +100,7 @@ def _prepare(record, opts):
     accel, in_gap, _ = compat._inputs(record, steps, opts, False)
     names = km.state_names(True)
     x0, P0 = compat._initial_state(chans, names, opts, ac, steps[0], 0.0, (0.0, 0.0))
-    q = compat._process_noise(len(names), opts)
+    q = compat._process_noise(len(names), opts, compat._angular_acceleration_noise(opts, ()))
     R = np.array([compat._MEASUREMENT_STD[c] ** 2 for c in events.names])
     g = compat._gravity(record, opts)
     return (x0, P0, steps, accel, g, q, events, step_of_event, R), in_gap, out_idx
@@ -135,7 +135,7 @@ def main(argv=None) -> int:
         x0, P0, steps, accel, g, q, events, step_of_event, R = prep
 
         def ours():
-            run = compat._forward(x0, P0, steps, accel, g, q, q, in_gap, events, step_of_event, R, opts)
+            run = compat._forward(x0, P0, steps, accel, g, np.repeat(q[None, :], len(steps), axis=0), events, step_of_event, R, opts)
             compat._smooth(run, out_idx)
 
         def reference():

@@ -247,6 +247,22 @@ def test_moment_relation_option(turning_record):
         reconstruct(turning_record, moment_relation=("roll",))
 
 
+def test_step_process_noise_adds_gap_and_ground_terms():
+    opts = CompatOptions(gap_accel_std=2.0, q_angular_acceleration_ground=3.0)
+    q = np.arange(1.0, len(km.state_names(True)) + 1)
+    in_gap = np.array([False, True, False, True])
+    on_ground = np.array([False, False, True, True])
+    steps = compat._step_process_noise(q, in_gap, on_ground, opts)
+    assert steps.shape == (4, len(q))
+    np.testing.assert_array_equal(steps[0], q)  # airborne, no gap
+    extra = steps - q
+    velocity, rate_dot = slice(km.U, km.W + 1), slice(km.PD, km.RD + 1)
+    np.testing.assert_allclose(extra[:, velocity], [[0.0] * 3, [4.0] * 3, [0.0] * 3, [4.0] * 3])
+    np.testing.assert_allclose(extra[:, rate_dot], [[0.0] * 3, [0.0] * 3, [9.0] * 3, [9.0] * 3])
+    others = np.setdiff1d(np.arange(len(q)), np.r_[km.U:km.W + 1, km.PD:km.RD + 1])
+    assert np.all(extra[:, others] == 0.0)
+
+
 def test_unknown_measurement_channel_is_an_error(rng):
     with pytest.raises(ValueError, match="unknown measurement channel 'V_x'"):
         km.measurement("V_x", _random_state(rng))
@@ -373,11 +389,18 @@ def test_bad_option_value():
 
 
 def test_angular_acceleration_noise_per_axis():
-    q = compat._process_noise(len(km.state_names(True)), CompatOptions(q_angular_acceleration=(0.1, 0.2, 0.3)))
+    def density(moment=(), **options):
+        opts = CompatOptions(**options)
+        return compat._process_noise(len(km.state_names(True)), opts, compat._angular_acceleration_noise(opts, moment))
+
+    q = density(q_angular_acceleration=(0.1, 0.2, 0.3))
     np.testing.assert_allclose(q[km.PD:km.RD + 1], [0.01, 0.04, 0.09])
     np.testing.assert_allclose(q[km.P:km.R + 1], [1e-8, 4e-8, 9e-8])
-    one = compat._process_noise(len(km.state_names(True)), CompatOptions(q_angular_acceleration=0.1))
-    np.testing.assert_allclose(one[km.PD:km.RD + 1], 0.01)
+    np.testing.assert_allclose(density(q_angular_acceleration=0.1)[km.PD:km.RD + 1], 0.01)
+    # default: a wider random walk on the axes with a moment relation, which carries the fast part
+    np.testing.assert_allclose(density()[km.PD:km.RD + 1], np.square([0.05, 0.03, 0.05]))
+    np.testing.assert_allclose(density(("roll", "yaw"))[km.PD:km.RD + 1], np.square([0.15, 0.03, 0.15]))
+    np.testing.assert_allclose(density(("roll", "yaw"), q_angular_acceleration=0.1)[km.PD:km.RD + 1], 0.01)
     for bad in ((0.1, 0.2), (0.1, -0.2, 0.3), -0.1, "0.1"):
         with pytest.raises(ValueError, match="q_angular_acceleration"):
             CompatOptions(q_angular_acceleration=bad)

@@ -131,6 +131,10 @@ _MEASUREMENT_STD = {
 # Axes of the moment relation -> pseudo-measurement channel, first parameter index, count.
 MOMENT_AXES = {"roll": ("moment_l", km.L0, 6), "pitch": ("moment_m", km.M0, 4), "yaw": ("moment_n", km.N0, 6)}
 
+# Random-walk density of each angular acceleration [rad/s^2/sqrt(s)] without / with its moment
+# relation (CompatOptions.q_angular_acceleration).
+_Q_ANGULAR_ACCELERATION = {"roll": (0.05, 0.15), "pitch": (0.03, 0.03), "yaw": (0.05, 0.15)}
+
 # 1-sigma of a state held at its initial value (kept non-zero so the predicted covariance of the
 # smoother stays invertible).
 _HELD_STD = 1e-6
@@ -196,15 +200,27 @@ class CompatOptions:
         q_*: process-noise densities: ``q_velocity`` [m/s/sqrt(s)] (accelerometer noise),
             ``q_angle`` [rad/sqrt(s)], ``q_height``, ``q_position`` [m/sqrt(s)],
             ``q_angular_acceleration`` [rad/s^2/sqrt(s)] (random walk of p_dot, q_dot, r_dot; one
-            number for all three or (roll, pitch, yaw); the pitch level 0.03 against 0.05 for roll
-            and yaw was chosen against the truth of the three JSBSim scenarios, where it beats 0.05
-            on each (q_dot R^2 0.74/0.39/-4.5 -> 0.76/0.62/-1.3 on crosswind/microburst/calm), and
-            held on the scenarios' later version with autothrottle and excitation inputs, not seen
-            when choosing (0.82/0.62/-4.5 -> 0.85/0.77/-1.4), and on the next one (150 kt) on the
-            microburst and calm (0.47 -> 0.63, -4.8 -> -1.4), the crosswind then 0.877 -> 0.875
-            (Cm 0.871 -> 0.864); 0.02 helps the microburst and calm more and the crosswind less;
-            a first-order Gauss-Markov acceleration (tau 0.5 or 2 s)
-            instead of the random walk changed R^2 by less than 0.03, mixed in sign: not kept),
+            number for all three or (roll, pitch, yaw); ``None`` (default): 0.05 / 0.03 / 0.05,
+            and 0.15 for roll and yaw where their moment relation runs. Without a relation the
+            pitch level 0.03 against 0.05 was chosen against the truth of the three JSBSim
+            scenarios, where it beats 0.05 on each (q_dot R^2 0.74/0.39/-4.5 -> 0.76/0.62/-1.3
+            on crosswind/microburst/calm), and held on the scenarios' later versions, not seen
+            when choosing; a first-order Gauss-Markov acceleration (tau 0.5 or 2 s) instead of
+            the random walk changed R^2 by less than 0.03, mixed in sign: not kept. With a
+            relation the random walk is what the relation leaves unexplained, and too narrow a
+            one shrinks the relation's gains (a smaller gain makes smaller excursions of the
+            acceleration, which the random walk rewards): on the crosswind scenario roll and
+            yaw at 0.05 / 0.10 / 0.15 / 0.20 / 0.30 gave n_b 0.235 / 0.262 / 0.269 / 0.273 /
+            0.277 (JSBSim Cnb 0.275), n_dr -0.148 / -0.184 / -0.195 / -0.200 / -0.206 (Cndr
+            -0.200), l_b -0.109 / -0.129 / -0.135 / -0.137 / -0.139 (Clb -0.150), and R^2 of Cn
+            0.964 / 0.983 / 0.983 / 0.983 / 0.981 (microburst 0.846 / 0.896 / 0.891 / 0.882 /
+            0.861); pitch at 0.05 instead of 0.03 lifts m_de -0.88 -> -0.92 (Cmde -1.13) but
+            costs the calm scenario's Cm 0.59 -> 0.22),
+            ``q_angular_acceleration_ground`` [rad/s^2/sqrt(s)] (added on the ground: the gear's
+            forces and moments at touchdown and in the rollout are in no relation; with the
+            airborne level there, the crosswind scenario's filter gated phi, V_G and psi after
+            touchdown and drifted, 8 warnings and W_z 3 kt off in the flare before it; with 1.0
+            none, and W_z 0.85 -> 0.74 kt RMS airborne, roll and yaw at 0.05),
             ``q_wind`` [m/s/sqrt(s)] (random walk; 3 is tuned on the turbulent default JSBSim
             scenario, about 1 suits a smooth wind), ``q_accel_bias`` [m/s^2/sqrt(s)],
             ``q_angle_bias`` [rad/sqrt(s)], ``q_side_force`` [1/sqrt(s)].
@@ -240,7 +256,8 @@ class CompatOptions:
     q_angle: float = 1e-4
     q_height: float = 0.05
     q_position: float = 0.05
-    q_angular_acceleration: float | tuple[float, float, float] = (0.05, 0.03, 0.05)
+    q_angular_acceleration: float | tuple[float, float, float] | None = None
+    q_angular_acceleration_ground: float = 1.0
     q_wind: float = 3.0
     q_accel_bias: float = 1e-5
     q_angle_bias: float = 1e-6
@@ -281,9 +298,11 @@ class CompatOptions:
                     raise TypeError(f"option {f.name} must be True, False or None, got {value!r}")
             elif f.name == "q_angular_acceleration":
                 triple = isinstance(value, (tuple, list)) and len(value) == 3
-                if not (all(_is_number(v) and v > 0 for v in value) if triple else (_is_number(value) and value > 0)):
+                if value is not None and not (
+                    all(_is_number(v) and v > 0 for v in value) if triple else (_is_number(value) and value > 0)
+                ):
                     raise ValueError(
-                        "option q_angular_acceleration must be a positive number or three of them "
+                        "option q_angular_acceleration must be None, a positive number or three of them "
                         f"(roll, pitch, yaw) [rad/s^2/sqrt(s)], got {value!r}"
                     )
             elif f.name in ("runway_heading", "gravity"):
@@ -655,14 +674,22 @@ def _initial_state(chans: dict, names: tuple[str, ...], opts: CompatOptions, air
     return x, np.diag(std**2)
 
 
-def _process_noise(n: int, opts: CompatOptions) -> np.ndarray:
-    """Continuous white-noise densities, diagonal ``(n,)`` [unit^2 / s]."""
+def _angular_acceleration_noise(opts: CompatOptions, moment: tuple[str, ...]) -> np.ndarray:
+    """Random-walk densities of p_dot, q_dot, r_dot ``(3,)`` [rad/s^2/sqrt(s)]: the option, or
+    where it is None :data:`_Q_ANGULAR_ACCELERATION` by axis, with or without its moment relation."""
+    if opts.q_angular_acceleration is not None:
+        return np.broadcast_to(np.asarray(opts.q_angular_acceleration, dtype=float), (3,))
+    return np.array([_Q_ANGULAR_ACCELERATION[axis][axis in moment] for axis in MOMENT_AXES])
+
+
+def _process_noise(n: int, opts: CompatOptions, q_rate_dot: np.ndarray) -> np.ndarray:
+    """Continuous white-noise densities, diagonal ``(n,)`` [unit^2 / s]; ``q_rate_dot`` ``(3,)``
+    the angular accelerations' (roll, pitch, yaw)."""
     q = np.empty(n)
     q[km.U:km.W + 1] = opts.q_velocity
     q[km.PHI:km.PSI + 1] = opts.q_angle
     q[km.H] = opts.q_height
     q[km.XN:km.YE + 1] = opts.q_position
-    q_rate_dot = np.broadcast_to(np.asarray(opts.q_angular_acceleration, dtype=float), (3,))  # roll, pitch, yaw
     q[km.P:km.R + 1] = 1e-3 * q_rate_dot
     q[km.PD:km.RD + 1] = q_rate_dot
     q[km.WN:km.WD + 1] = opts.q_wind
@@ -674,6 +701,15 @@ def _process_noise(n: int, opts: CompatOptions) -> np.ndarray:
     q[km.L0:] = opts.q_moment
     q[[i for i in (km.L0, km.M0, km.N0) if i < n]] = opts.q_moment_bias
     return q**2
+
+
+def _step_process_noise(q: np.ndarray, in_gap: np.ndarray, on_ground: np.ndarray, opts: CompatOptions) -> np.ndarray:
+    """Process-noise densities per step ``(K, n)``: ``q`` ``(n,)`` airborne, plus white specific
+    force in accelerometer gaps and the gear's angular accelerations on the ground."""
+    q_steps = np.repeat(q[None, :], len(in_gap), axis=0)
+    q_steps[in_gap, km.U:km.W + 1] += opts.gap_accel_std**2
+    q_steps[on_ground, km.PD:km.RD + 1] += opts.q_angular_acceleration_ground**2
+    return q_steps
 
 
 @dataclass
@@ -696,7 +732,7 @@ def _gravity(record, opts: CompatOptions) -> float:
     return km.normal_gravity(float(np.mean(_samples(record, "lat")[1])), height)
 
 
-def _forward(x0, P0, steps, accel, g, q_diag, q_gap, in_gap, events: _Events, step_of_event, R, opts) -> _FilterRun:
+def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R, opts) -> _FilterRun:
     """Extended Kalman filter with sequential scalar updates (Gelb 1974, sec. 6.1)."""
     n, K = x0.shape[0], len(steps)
     x_filt, x_pred = np.empty((K, n)), np.empty((K, n))
@@ -716,7 +752,7 @@ def _forward(x0, P0, steps, accel, g, q_diag, q_gap, in_gap, events: _Events, st
             x, Phi = km.transition(x, accel[k - 1], accel[k], dt, g)
             # P_k+1|k = Phi P Phi^T + Q dt   (rectangular rule for the discrete process noise)
             P = Phi @ P @ Phi.T
-            P.flat[:: n + 1] += (q_gap if in_gap[k] else q_diag) * dt  # diagonal
+            P.flat[:: n + 1] += q_steps[k] * dt  # diagonal
             Phis[k - 1] = Phi
         x_pred[k], P_pred[k] = x, P
         for j in range(ptr[k], ptr[k + 1]):
@@ -914,12 +950,11 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
     # without a usable radio height the height is the pressure altitude at the start + integrated hdot
     h0 = float(np.interp(steps[0], *_samples(record, "h_p"))) if "h_p" in record else 0.0
     x0, P0 = _initial_state(chans, names, opts, ac, steps[0], h0, _initial_position(record, steps[0]))
-    q = _process_noise(n, opts)
-    q_gap = q.copy()
-    q_gap[km.U:km.W + 1] += opts.gap_accel_std**2
+    q = _process_noise(n, opts, _angular_acceleration_noise(opts, moment))
+    q_steps = _step_process_noise(q, in_gap, _on_ground(record, steps, ac), opts)
     R = np.array([opts.measurement_std.get(c, _MEASUREMENT_STD[c]) ** 2 for c in events.names])
     gravity = _gravity(record, opts)
-    run = _forward(x0, P0, steps, accel, gravity, q, q_gap, in_gap, events, step_of_event, R, opts)
+    run = _forward(x0, P0, steps, accel, gravity, q_steps, events, step_of_event, R, opts)
     nis_mean = _check_divergence(run, events.names, opts)
     if run.outliers:
         counts = pd.Series([o["channel"] for o in run.outliers]).value_counts().to_dict()
