@@ -326,6 +326,7 @@ def test_alpha_dot_and_beta_dot_are_the_derivatives(flight, aircraft):
         assert error < 0.02 * np.max(np.abs(jsbsim)), name
 
 
+@pytest.mark.filterwarnings("ignore:record has no 'd[sf]' channel")  # the test record has neither
 def test_bad_input_raises(flight, aircraft):
     state, record, _ = _exact_inputs(flight)
     with pytest.raises(ValueError, match=r"missing column\(s\) \['b_ax'\]"):
@@ -349,6 +350,8 @@ def test_bad_input_raises(flight, aircraft):
         extract_coefficients(state.to_numpy(), record, aircraft)
     with pytest.raises(ValueError, match="has no thrust_model section"):
         extract_coefficients(state, record, dataclasses.replace(aircraft, thrust_model=None))
+    with pytest.raises(TypeError, match="axial_thrust must be an AxialThrust or None"):
+        CoefficientOptions(axial_thrust={"model_std": 0.01})
 
 
 def test_coefficient_r2_known_values():
@@ -391,10 +394,11 @@ def test_default_scenario_coefficient_accuracy():
     """simulate -> read_fdr -> reconstruct -> extract_coefficients on the default scenario.
 
     Issue 4 targets R^2 >= 0.95 for all six; measured (rows at the a_x samples, airborne):
-    Cx 0.91, Cy 0.98, CN 0.94, Cl 0.98, Cm 0.85, Cn 0.94 (without the roll and yaw moment
-    relations of the compatibility check Cl 0.96, Cn 0.85). What limits them: Cx the thrust (N2
-    every 4 s: 0.97 with the true thrust), Cl, Cm, Cn the angular accelerations from 4 Hz
-    attitudes (coefficients module docstring). These floors guard against regressions.
+    Cx 0.966, Cy 0.988, CN 0.980, Cl 0.992, Cm 0.941, Cn 0.982. Without the moment relations
+    of the compatibility check Cl 0.963, Cm 0.896, Cn 0.850; with the thrust from the
+    interpolated N2 alone (no axial-force smoother) Cx 0.912. Cm is limited by the pitch
+    acceleration from 4 Hz attitudes (coefficients module docstring). These floors guard
+    against regressions.
     """
     from neurofuzzy.flight.compat import reconstruct
     from neurofuzzy.flight.fdr import read_fdr
@@ -404,13 +408,17 @@ def test_default_scenario_coefficient_accuracy():
         warnings.simplefilter("ignore")
         fdr, truth = simulate("crosswind_landing")
         record = read_fdr(fdr)
-        processed = extract_coefficients(reconstruct(record), record)
+        state = reconstruct(record)
+        processed = extract_coefficients(state, record)
+        spool_only = extract_coefficients(state, record, options=CoefficientOptions(axial_thrust=None))
         plain = extract_coefficients(reconstruct(record, moment_relation=()), record)
     scores = coefficient_r2(processed, truth)
-    floors = {"Cy": 0.97, "CN": 0.90, "Cl": 0.95, "Cm": 0.80, "Cn": 0.88}
+    floors = {"Cx": 0.95, "Cy": 0.97, "CN": 0.95, "Cl": 0.98, "Cm": 0.92, "Cn": 0.97}
     assert all(scores[c] >= floor for c, floor in floors.items()), scores
     plain_scores = coefficient_r2(plain, truth)
-    assert scores["Cn"] > plain_scores["Cn"] + 0.04 and scores["Cl"] > plain_scores["Cl"], (scores, plain_scores)
+    assert scores["Cn"] > plain_scores["Cn"] + 0.1 and scores["Cl"] > plain_scores["Cl"], (scores, plain_scores)
+    assert scores["Cm"] > plain_scores["Cm"] + 0.03, (scores, plain_scores)
+    assert scores["Cx"] > coefficient_r2(spool_only, truth)["Cx"] + 0.03
     rows = processed["airborne"] & processed["Cx"].notna()
-    rms_cx = np.sqrt(np.mean((processed["Cx"][rows] - np.interp(processed["t"][rows], truth["t"], truth["Cx"])) ** 2))
-    assert rms_cx < 0.03, rms_cx
+    thrust = np.interp(processed["t"][rows], truth["t"], truth["thrust_1"] + truth["thrust_2"])
+    assert np.sqrt(np.mean((processed["thrust"][rows] - thrust) ** 2)) < 1.5e3  # N; 2.2 kN from N2 alone

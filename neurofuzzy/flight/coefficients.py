@@ -19,7 +19,9 @@ accelerometer triad (a_x, a_y, a_N with a_z = -a_N) corrected for the biases the
 check estimated (measured = true + bias) and for the accelerometer position ``r_a``:
 a_cg = a_meas - [w_dot x r_a + w x (w x r_a)]. Rates and angular accelerations come from the
 state table (the smoother's p, q, r, p_dot, q_dot, r_dot); thrust from the recorded N2 (N1 where
-N2 is not recorded) through the aircraft's engine model (:mod:`neurofuzzy.flight.engine`).
+N2 is not recorded) through the aircraft's engine model (:mod:`neurofuzzy.flight.engine`) at the
+spool samples, and between them from the axial force equation
+(:mod:`neurofuzzy.flight.axial_thrust`; columns ``thrust``, ``thrust_std``).
 
 Rows. By default the table has one row per sample of the accelerometer a_x (inside the state's
 span): the specific forces carry broadband (turbulence) content that interpolation between their
@@ -33,9 +35,9 @@ with a DataWarning that gives the span; a gap inside the record stays as rows wi
 
 Accuracy and what limits it (bench/compat_accuracy.py, R^2 of the airborne rows against the
 JSBSim truth; crosswind / microburst scenarios, default options of the compatibility check):
-- Cl 0.98 / 0.93, Cm 0.94 / 0.86, Cn 0.96 / 0.85 (Cx 0.91 / 0.97, Cy 0.99 / 0.88, CN 0.98 / 0.99)
-  with the state at 8 Hz, the normal-force relation and the three moment relations (the
-  defaults for the 737). On the calm scenario the lateral truth is nearly constant and its R^2
+- Cx 0.97 / 0.98, Cl 0.99 / 0.96, Cm 0.94 / 0.86, Cn 0.98 / 0.89 (Cy 0.99 / 0.88, CN 0.98 /
+  0.99) with the state at 8 Hz, the normal-force relation, the three moment relations and the
+  axial-force thrust (the defaults for the 737). On the calm scenario the lateral truth is nearly constant and its R^2
   means nothing; Cm there is 0.61 (a pitching moment that hardly varies, against the smoother's
   noise).
 - The moments are limited by the angular accelerations (R^2 p_dot 0.97 / 0.90, q_dot 0.95 /
@@ -62,14 +64,15 @@ JSBSim truth; crosswind / microburst scenarios, default options of the compatibi
   (p_dot, r_dot within +-0.02 at the best window and worse at longer ones, q_dot up to +0.05 on
   the microburst, as a lower pitch process noise gives); a first-order Gauss-Markov acceleration
   model (:class:`~neurofuzzy.flight.compat.CompatOptions`).
-- Cx is limited by the thrust: N2 is recorded every 4 s per engine (2 s with the two engines
-  merged) and the throttle is not recorded, so the spool's lag cannot be modelled between the
-  samples; with the true thrust Cx is 0.97 / 0.99 / 0.80 (crosswind / microburst / calm) against
-  0.90 / 0.97 / 0.56. Interpolating N2: PCHIP (kept), linear, Akima and a cubic spline differ by
-  a few hundred N per engine with no order that holds on all three scenarios (RMS thrust error
-  per engine, PCHIP 1110 / 710 / 640 N, linear 1390 / 700 / 780 N, Akima 1100 / 500 / 650 N,
-  spline 1020 / 500 / 690 N; before the autothrottle was added to the scenarios the spline was
-  the worst on all three).
+- Cx: the thrust. N2 is recorded every 4 s per engine (the two engines' samples 0.5 s apart, then
+  a 3.5-s gap) and the throttle is not recorded. With the true thrust Cx is 0.97 / 0.99 / 0.80
+  (crosswind / microburst / calm); from the interpolated N2 alone 0.91 / 0.97 / 0.56 (thrust RMS
+  error 2.2 / 1.4 / 1.3 kN; PCHIP, linear, Akima and a cubic spline differ by a few hundred N
+  with no order that holds on all three scenarios). The axial-force smoother
+  (:mod:`neurofuzzy.flight.axial_thrust`) brings the thrust error to 1.2 / 1.0 / 0.8 kN and Cx to
+  0.966 / 0.983 / 0.734; its ``thrust_std`` covers 83 / 85 / 98 % of the errors within 2 sigma
+  (95 % if it were exact: the linear Cx model's misfit is not white). ``axial_thrust=None``
+  keeps the interpolated spool speeds.
 
 Air data:
 - density from the recorded pressure altitude ``h_p`` and static temperature ``T_s``
@@ -107,6 +110,7 @@ from neurofuzzy._tables import require_columns, require_finite
 from neurofuzzy.errors import DataWarning
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import density, isa_pressure, isa_temperature, speed_of_sound
+from neurofuzzy.flight.axial_thrust import AxialThrust, axial_regressors, smooth_thrust
 from neurofuzzy.flight.engine import thrust
 from neurofuzzy.flight.frames import body_to_ned
 from neurofuzzy.flight.reduced_frequency import HarmonicFit, reduced_frequency
@@ -128,7 +132,7 @@ COEFFICIENTS = ("Cx", "Cy", "CN", "Cl", "Cm", "Cn")
 PROCESSED_COLUMNS = (
     "t", "Cx", "Cy", "CN", "Cl", "Cm", "Cn", "mach", "qbar", "V", "h", "h_b", "hdot", "alpha",
     "alpha_dot", "beta", "beta_dot", "phi", "p", "q", "r", "de", "da", "dr", "ds", "df", "k1", "k2",
-    "airborne",
+    "thrust", "thrust_std", "airborne",
 )
 #: k1 = w1 L / V with L = cbar ("chord": the paper's k1 = w1 cbar / V) or cbar / 2 ("semichord":
 #: the usual k1 = w1 cbar / (2V)). k2 is always w2 b / (2V).
@@ -169,6 +173,9 @@ class CoefficientOptions:
     mass: aircraft mass [kg]; ``None``: the aircraft config's.
     ground_radio_altitude: radio altitude [m] below which a row is on the ground, used only where
         ``wow`` is not recorded (module docstring).
+    axial_thrust: :class:`~neurofuzzy.flight.axial_thrust.AxialThrust` (default): the thrust
+        between the spool samples from the axial force equation (with ``engines="symmetric"``);
+        ``None``: the interpolated spool speeds alone (module docstring, "Cx").
     """
 
     k1_convention: str = "chord"
@@ -181,6 +188,7 @@ class CoefficientOptions:
     row_times: str = "a_x"
     mass: float | None = None
     ground_radio_altitude: float = 0.5
+    axial_thrust: AxialThrust | None = field(default_factory=AxialThrust)
 
     def __post_init__(self):
         if self.k1_convention not in K1_CONVENTIONS:
@@ -201,6 +209,8 @@ class CoefficientOptions:
             raise ValueError(f"derivative_order must be >= 1, got {self.derivative_order!r}")
         if self.mass is not None and not self.mass > 0:
             raise ValueError(f"mass must be positive [kg] or None, got {self.mass!r}")
+        if self.axial_thrust is not None and not isinstance(self.axial_thrust, AxialThrust):
+            raise TypeError(f"axial_thrust must be an AxialThrust or None, got {self.axial_thrust!r}")
         if not np.isfinite(self.ground_radio_altitude):
             raise ValueError(f"ground_radio_altitude must be finite [m], got {self.ground_radio_altitude!r}")
 
@@ -347,8 +357,10 @@ def _density_and_temperature(record, t, h):
     return density(isa_pressure(h), temp), temp, "ISA at h (sea-level field)"
 
 
-def _merged_spool(record, names, t, tolerance):
-    """One spool-speed series ``(N,)`` from the samples of all engines' channels (symmetric engines).
+def _merged_spool(record, names, tolerance) -> tuple[np.ndarray, np.ndarray, float]:
+    """The samples of all engines' channels as one spool-speed series (symmetric engines):
+    times ``(M,)``, values ``(M,)`` (the mean of coincident samples) and the longest gap [s] that
+    is not a gap (judged on each engine's own sampling, not on the merged, clustered times).
 
     Symmetry is checked on the pairs of samples of different engines less than 1 s apart.
     """
@@ -370,14 +382,15 @@ def _merged_spool(record, names, t, tolerance):
             stacklevel=4,
         )
     unique, inverse = np.unique(times, return_inverse=True)
-    merged = np.bincount(inverse, weights=values) / np.bincount(inverse)  # mean of coincident samples
-    # a gap is judged on each engine's own sampling, not on the merged (clustered) times
+    merged = np.bincount(inverse, weights=values) / np.bincount(inverse)
     max_gap = 2.5 * max(float(np.median(np.diff(c.t))) for c in channels)
-    return _resampled(unique, merged, t, "+".join(names), max_gap=max_gap)
+    return unique, merged, max_gap
 
 
 def _engine_thrust(record, t, mach, rho, aircraft: Aircraft, options: CoefficientOptions):
-    """Thrust of each engine ``(N, n_engines)`` [N] and the spool used."""
+    """Thrust of each engine at the rows ``(N, n_engines)`` [N] from the interpolated spool
+    speeds, the spool used, and with ``engines="symmetric"`` the total thrust at the spool samples
+    ``(times (M,), thrust (M,))`` (else None)."""
     if aircraft.thrust_model is None:
         raise ValueError(f"aircraft {aircraft.name} ({aircraft.source}) has no thrust_model section")
     n_engines = len(aircraft.engines)
@@ -391,17 +404,26 @@ def _engine_thrust(record, t, mach, rho, aircraft: Aircraft, options: Coefficien
             f"record has no {missing} channel(s): thrust of the {n_engines} engines needs "
             f"{names[spool]} (or the other spool with spool='auto')"
         )
+
+    def engine_model(speed, mach, rho):
+        finite = np.isfinite(speed) & np.isfinite(mach) & np.isfinite(rho)
+        out = np.full(speed.shape, np.nan)
+        out[finite] = thrust(speed[finite], mach[finite], rho[finite], aircraft.thrust_model, spool=spool)
+        return out
+
+    samples = None
     if options.engines == "symmetric":
-        merged = _merged_spool(record, names[spool], t, options.asymmetry_tolerance)
-        speeds = np.repeat(merged[:, None], n_engines, axis=1)  # (N, n_e)
+        times, speeds, max_gap = _merged_spool(record, names[spool], options.asymmetry_tolerance)
+        merged = _resampled(times, speeds, t, "+".join(names[spool]), max_gap=max_gap)
+        per_engine = np.repeat(engine_model(merged, mach, rho)[:, None], n_engines, axis=1)  # (N, n_e)
+        span = (times >= t[0]) & (times <= t[-1])
+        times, speeds = times[span], speeds[span]
+        samples = (times, n_engines * engine_model(speeds, np.interp(times, t, mach), np.interp(times, t, rho)))
     else:
-        speeds = np.stack([_on_state_times(record, c, t) for c in names[spool]], axis=1)  # (N, n_e)
-    finite = np.isfinite(speeds).all(axis=1) & np.isfinite(mach) & np.isfinite(rho)
-    out = np.full(speeds.shape, np.nan)
-    for i in range(n_engines):
-        out[finite, i] = thrust(speeds[finite, i], mach[finite], rho[finite], aircraft.thrust_model,
-                                spool=spool)
-    return out, spool
+        per_engine = np.stack(
+            [engine_model(_on_state_times(record, c, t), mach, rho) for c in names[spool]], axis=1
+        )  # (N, n_e)
+    return per_engine, spool, samples
 
 
 def _airborne(record, t, h, aircraft: Aircraft, options: CoefficientOptions) -> tuple[np.ndarray, str]:
@@ -452,7 +474,7 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
         options: :class:`CoefficientOptions`.
 
     Returns:
-        DataFrame ``(N, 29)`` with :data:`PROCESSED_COLUMNS` (SI, radians; docs/interfaces.md
+        DataFrame ``(N, 31)`` with :data:`PROCESSED_COLUMNS` (SI, radians; docs/interfaces.md
         "Processed table"). NaN where a needed channel has no data (outside its span or in a gap;
         a DataWarning counts them). ``attrs``: ``options``, ``aircraft``, ``spool``, ``density``,
         ``airborne_source``, ``k1_reference_length`` [m].
@@ -488,8 +510,32 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
     # qbar = rho V^2 / 2;  M = V / sqrt(gamma R T)
     qbar = 0.5 * rho * col["V"] ** 2
     mach = col["V"] / speed_of_sound(temperature)
-    engine_thrust, spool = _engine_thrust(record, t, mach, rho, ac, options)
+    controls = {}
+    for name in _CONTROLS:
+        if name in record:
+            controls[name] = _on_state_times(record, name, t)
+        elif name in _OPTIONAL_CONTROLS:
+            warnings.warn(f"record has no {name!r} channel: column {name} is NaN", DataWarning,
+                          stacklevel=2)
+            controls[name] = np.full(t.shape, np.nan)
+    airborne, airborne_source = _airborne(record, t, col["h"], ac, options)
     mass = ac.mass if options.mass is None else options.mass
+
+    engine_thrust, spool, samples = _engine_thrust(record, t, mach, rho, ac, options)
+    thrust_total, thrust_std = engine_thrust.sum(axis=1), np.full(t.shape, np.nan)
+    if options.axial_thrust is not None and samples is not None:
+        n_engines = len(ac.engines)
+        rated = n_engines * (1.0 - ac.thrust_model.bleed) * ac.thrust_model.max_thrust
+        q_hat = col["q"] * ac.cbar / (2.0 * col["V"])
+        smoothed, thrust_std = smooth_thrust(
+            t, *samples, mass * a_cg[:, 0], qbar * ac.S, axial_regressors(col["alpha"], controls["de"], q_hat),
+            airborne, rated, options.axial_thrust,
+        )
+        # no thrust where the spool speeds have none (gaps, outside their span): nothing is bridged
+        covered = np.isfinite(thrust_total)
+        thrust_total = np.where(covered, smoothed, np.nan)
+        thrust_std = np.where(covered, thrust_std, np.nan)
+        engine_thrust = np.repeat(thrust_total[:, None] / n_engines, n_engines, axis=1)
     coefficients = aerodynamic_coefficients(
         a_cg, omega, omega_dot, engine_thrust, [e.position for e in ac.engines], mass,
         ac.inertia_tensor, qbar, ac.S, ac.b, ac.cbar,
@@ -501,17 +547,7 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
     # hdot = -V_D = -(L_EB (u, v, w))_down
     hdot = -np.einsum("nj,nj->n", L_eb[:, 2, :], np.stack([col["u"], col["v"], col["w"]], axis=1))
 
-    controls = {}
-    for name in _CONTROLS:
-        if name in record:
-            controls[name] = _on_state_times(record, name, t)
-        elif name in _OPTIONAL_CONTROLS:
-            warnings.warn(f"record has no {name!r} channel: column {name} is NaN", DataWarning,
-                          stacklevel=2)
-            controls[name] = np.full(t.shape, np.nan)
-
     k1_length = K1_CONVENTIONS[options.k1_convention] * ac.cbar
-    airborne, airborne_source = _airborne(record, t, col["h"], ac, options)
     table = pd.DataFrame({
         "t": t,
         **coefficients,
@@ -532,6 +568,8 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
         **controls,
         "k1": reduced_frequency(t, col["alpha"], col["V"], k1_length, options.harmonic_fit),
         "k2": reduced_frequency(t, col["phi"], col["V"], ac.b / 2.0, options.harmonic_fit),
+        "thrust": thrust_total,
+        "thrust_std": thrust_std,
         "airborne": airborne,
     })[list(PROCESSED_COLUMNS)]
     incomplete = table[list(COEFFICIENTS) + ["mach", "de", "da", "dr"]].isna().any(axis=1).to_numpy()
