@@ -135,7 +135,7 @@ def main(argv=None) -> int:
         x0, P0, steps, accel, g, q, events, step_of_event, R = prep
 
         def ours():
-            run = compat._forward(x0, P0, steps, accel, g, np.repeat(q[None, :], len(steps), axis=0), events, step_of_event, R, opts)
+            run = compat._forward(x0, P0, steps, accel, g, np.repeat(q[None, :], len(steps), axis=0), events, step_of_event, R, opts, {})
             compat._smooth(run, out_idx)
 
         def reference():

@@ -237,6 +237,46 @@ def test_moment_relation_jacobians(rng, channel):
     assert h[rate_dot] == 1.0
 
 
+def test_moment_increments_drive_the_angular_accelerations(rng):
+    """Over a filter step the relations' change Q (theta . phi) is added to p_dot, q_dot, r_dot,
+    so the random walk is on what they leave unexplained; the transition matrix gets its gradient
+    (exact for the parameters, rates and angular accelerations; sideslip enters as an input)."""
+    x = np.concatenate([_random_state(rng), rng.normal(0.0, 0.3, len(km.MOMENT_STATES))])
+    a0, a1, dt = np.array([0.5, 0.2, 9.5]), np.array([0.6, 0.1, 9.7]), 1e-3
+    inputs = {  # (Q, s, control, second input) at steps 0 and 1: the controls move
+        "moment_l": np.array([[17.0, 0.2, 0.03, -0.02], [17.1, 0.2, 0.05, -0.01]]),
+        "moment_m": np.array([[2.0, 0.03, -0.05, 0.6], [2.0, 0.03, -0.07, 0.62]]),
+        "moment_n": np.array([[9.0, 0.2, 0.03, -0.02], [9.1, 0.2, 0.05, -0.01]]),
+    }
+
+    def step(z):
+        z1, Phi = km.transition(z, a0, a1, dt)
+        return compat._add_moment_increments(z, z1, Phi, inputs, 1), Phi
+
+    x1, Phi = step(x)
+    plain, _ = km.transition(x, a0, a1, dt)
+    for name, aux in inputs.items():
+        rate = km.MOMENT_RATE[name]
+        expected = km.moment_model(name, x1, aux[1])[0] - km.moment_model(name, x, aux[0])[0]
+        assert x1[rate] - plain[rate] == pytest.approx(expected, rel=1e-9)
+        assert abs(expected) > 1e-3  # the control steps move it
+    others = np.setdiff1d(np.arange(len(x)), [km.PD, km.QD, km.RD])
+    np.testing.assert_array_equal(x1[others], plain[others])
+    Phi_fd = _fd_jacobian(lambda z: step(z)[0], x)
+    # exact in the parameters and angular accelerations; the pitch row in everything but the air
+    # data (CN_m, measured, stands in for alpha); the lateral rows leave out sideslip's change,
+    # also through the states that move it over the step (rates, angles, velocities, wind)
+    parameters = np.arange(len(km.BASE_STATES) + 5, len(x))
+    np.testing.assert_allclose(Phi[:, parameters], Phi_fd[:, parameters], atol=1e-6)
+    np.testing.assert_allclose(Phi[:, km.PD:km.RD + 1], Phi_fd[:, km.PD:km.RD + 1], atol=1e-5)  # O(dt^2) via beta
+    not_air = np.setdiff1d(np.arange(len(x)), np.r_[km.U:km.PSI + 1, km.WN:km.WD + 1])
+    np.testing.assert_allclose(Phi[km.QD, not_air], Phi_fd[km.QD, not_air], atol=1e-6)
+    # on the ground (NaN inputs) nothing is added
+    grounded = {name: np.vstack([aux[0], np.full(4, np.nan)]) for name, aux in inputs.items()}
+    z1, Phi_g = km.transition(x, a0, a1, dt)
+    np.testing.assert_array_equal(compat._add_moment_increments(x, z1, Phi_g, grounded, 1), plain)
+
+
 def test_moment_relation_option(turning_record):
     with pytest.raises(ValueError, match="moment_relation"):
         CompatOptions(moment_relation=("roll", "heave"))
@@ -399,7 +439,8 @@ def test_angular_acceleration_noise_per_axis():
     np.testing.assert_allclose(density(q_angular_acceleration=0.1)[km.PD:km.RD + 1], 0.01)
     # default: a wider random walk on the axes with a moment relation, which carries the fast part
     np.testing.assert_allclose(density()[km.PD:km.RD + 1], np.square([0.05, 0.03, 0.05]))
-    np.testing.assert_allclose(density(("roll", "yaw"))[km.PD:km.RD + 1], np.square([0.15, 0.03, 0.15]))
+    np.testing.assert_allclose(density(("roll", "yaw"))[km.PD:km.RD + 1], np.square([0.1, 0.03, 0.1]))
+    np.testing.assert_allclose(density(("roll", "pitch", "yaw"))[km.PD:km.RD + 1], np.square([0.1, 0.02, 0.1]))
     np.testing.assert_allclose(density(("roll", "yaw"), q_angular_acceleration=0.1)[km.PD:km.RD + 1], 0.01)
     for bad in ((0.1, 0.2), (0.1, -0.2, 0.3), -0.1, "0.1"):
         with pytest.raises(ValueError, match="q_angular_acceleration"):

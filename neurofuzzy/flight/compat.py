@@ -67,6 +67,14 @@ kt, beta 0.42 -> 1.47 deg RMS on the default scenario), and in pitch the measure
 coefficient CN_m = a_N / (qbar S / m) in place of alpha: alpha's pitching moment is
 Cma alpha = (Cma / CNa) CN about the aerodynamic centre, and the 8-Hz accelerometer sees the
 vertical gusts between the 1-Hz vane samples, which the filter's alpha smooths away.
+The relations also drive the angular accelerations between their samples: over each filter step
+the change of Q (theta . phi), with the inputs linear between their samples, is added to p_dot,
+q_dot, r_dot, so the random walk is on what the relations leave unexplained, not on the
+accelerations themselves. With the random walk on the accelerations the smoother shrank the
+relations' gains (a smaller gain makes smaller excursions, which the random walk rewards): on
+the crosswind scenario m_de came out -0.88 against -0.957 from a least-squares fit of the true
+q_dot on the same regressors, at any pitch noise level that kept the calm scenario's Cm; with
+the increments -0.957, and the set-point Cmde of the models follows (Table 4).
 Measured (bench/compat_accuracy.py, R^2 against the truth on the crosswind / microburst
 scenarios; without -> with the roll and yaw relations): p_dot 0.94 / 0.83 -> 0.97 /
 0.87, r_dot 0.83 / 0.55 -> 0.91 / 0.71, Cl 0.95 / 0.85 -> 0.97 / 0.91, Cn 0.85 / 0.62 -> 0.94 /
@@ -81,14 +89,18 @@ coupled regressor reached Cm 0.94 / 0.86 / 0.56 but moved W_z to 0.72 / 0.99 / 1
 pitching moment of flaps, thrust and flare that m_0 does not follow went into alpha); with alpha
 as a zero-gradient input, Cm 0.934 / 0.855 / 0.53. Adding alpha beside CN_m, alpha_dot (from
 the differenced a_N) or the thrust's pitching moment (from the interpolated N2) changed Cm by
-less than 0.01: not kept. The coefficients derived from these accelerations carry the linear
-structure only as far as the data do not contradict it (the pseudo-measurement noise). Regressed on the true beta, p, r and
-controls (an earlier version of the scenarios), Cnb came out 0.215 -> 0.230 (truth 0.275) and
-Cndr -0.149 -> -0.165 (-0.200) on the crosswind, Cndr -0.145 -> -0.110 on the microburst: the
-relation restores fast content, not the regression derivatives' full magnitude. The A330 climb
-(737 inertia with the A330's geometry; the gains absorb the scale): wind speed 1.80 -> 1.84 kt,
-direction 3.90 -> 3.89 deg RMS against the recorded wind, biases within 0.0001 g. The pitch
-relation added on it moves them by less than 0.06 kt, 0.06 deg and 0.0001 g.
+less than 0.01: not kept. (These figures predate the increments and the noise levels above:
+with them, crosswind / microburst / calm, Cm 0.945 / 0.859 / 0.71, Cn 0.985 / 0.893, Cl 0.993 /
+0.954.) The coefficients derived from these accelerations carry the linear structure only as
+far as the data do not contradict it (the pseudo-measurement noise). Regressed on the true beta,
+r b/(2V), rudder and aileron, the processed Cn of the crosswind scenario gives Cnb 0.273, Cndr
+-0.194, Cnr -0.397 against 0.275, -0.200, -0.356 from the truth's Cn on the same regressors
+(0.230, -0.165 before the wider random walk and the increments); the processed Cm on the true
+alpha, q cbar/(2V) and elevator gives Cma -1.11, Cmde -0.93 against -1.22, -1.00 (-1.07, -0.89
+before): the pitch relation restores most of the fast content, not all of it. The A330 climb
+(737 inertia with the A330's geometry; the gains absorb the scale), without -> with the three
+relations: wind speed 2.20 -> 2.47 kt, direction 3.19 -> 3.50 deg RMS against the recorded wind,
+biases within 0.0002 g of each other.
 
 Recorded wind. ``wind_speed``/``wind_from`` (computed by the air-data computer assuming zero
 sideslip) are never fed to the filter unless ``recorded_wind=True``; :func:`wind_table` compares
@@ -133,7 +145,7 @@ MOMENT_AXES = {"roll": ("moment_l", km.L0, 6), "pitch": ("moment_m", km.M0, 4), 
 
 # Random-walk density of each angular acceleration [rad/s^2/sqrt(s)] without / with its moment
 # relation (CompatOptions.q_angular_acceleration).
-_Q_ANGULAR_ACCELERATION = {"roll": (0.05, 0.15), "pitch": (0.03, 0.03), "yaw": (0.05, 0.15)}
+_Q_ANGULAR_ACCELERATION = {"roll": (0.05, 0.1), "pitch": (0.03, 0.02), "yaw": (0.05, 0.1)}
 
 # 1-sigma of a state held at its initial value (kept non-zero so the predicted covariance of the
 # smoother stays invertible).
@@ -199,23 +211,21 @@ class CompatOptions:
         measurement_std: 1-sigma noise per channel, overriding the defaults.
         q_*: process-noise densities: ``q_velocity`` [m/s/sqrt(s)] (accelerometer noise),
             ``q_angle`` [rad/sqrt(s)], ``q_height``, ``q_position`` [m/sqrt(s)],
-            ``q_angular_acceleration`` [rad/s^2/sqrt(s)] (random walk of p_dot, q_dot, r_dot; one
-            number for all three or (roll, pitch, yaw); ``None`` (default): 0.05 / 0.03 / 0.05,
-            and 0.15 for roll and yaw where their moment relation runs. Without a relation the
-            pitch level 0.03 against 0.05 was chosen against the truth of the three JSBSim
-            scenarios, where it beats 0.05 on each (q_dot R^2 0.74/0.39/-4.5 -> 0.76/0.62/-1.3
-            on crosswind/microburst/calm), and held on the scenarios' later versions, not seen
-            when choosing; a first-order Gauss-Markov acceleration (tau 0.5 or 2 s) instead of
-            the random walk changed R^2 by less than 0.03, mixed in sign: not kept. With a
-            relation the random walk is what the relation leaves unexplained, and too narrow a
-            one shrinks the relation's gains (a smaller gain makes smaller excursions of the
-            acceleration, which the random walk rewards): on the crosswind scenario roll and
-            yaw at 0.05 / 0.10 / 0.15 / 0.20 / 0.30 gave n_b 0.235 / 0.262 / 0.269 / 0.273 /
-            0.277 (JSBSim Cnb 0.275), n_dr -0.148 / -0.184 / -0.195 / -0.200 / -0.206 (Cndr
-            -0.200), l_b -0.109 / -0.129 / -0.135 / -0.137 / -0.139 (Clb -0.150), and R^2 of Cn
-            0.964 / 0.983 / 0.983 / 0.983 / 0.981 (microburst 0.846 / 0.896 / 0.891 / 0.882 /
-            0.861); pitch at 0.05 instead of 0.03 lifts m_de -0.88 -> -0.92 (Cmde -1.13) but
-            costs the calm scenario's Cm 0.59 -> 0.22),
+            ``q_angular_acceleration`` [rad/s^2/sqrt(s)] (random walk of p_dot, q_dot, r_dot, or
+            with a moment relation of its part the relation leaves unexplained; one number for
+            all three or (roll, pitch, yaw); ``None`` (default): 0.05 / 0.03 / 0.05, and 0.10 /
+            0.02 / 0.10 on the axes with a relation. Without a relation the pitch level 0.03
+            against 0.05 was chosen against the truth of the three JSBSim scenarios, where it
+            beats 0.05 on each (q_dot R^2 0.74/0.39/-4.5 -> 0.76/0.62/-1.3 on
+            crosswind/microburst/calm), and held on the scenarios' later versions, not seen when
+            choosing; a first-order Gauss-Markov acceleration (tau 0.5 or 2 s) instead of the
+            random walk changed R^2 by less than 0.03, mixed in sign: not kept. With the
+            relations (crosswind scenario unless said): roll and yaw at 0.05 / 0.10 / 0.15 gave
+            n_b 0.248 / 0.268 / 0.274 (JSBSim Cnb 0.275), n_dr -0.190 / -0.203 / -0.207 (Cndr
+            -0.200), l_b -0.115 / -0.132 / -0.137 (Clb -0.150), R^2 of Cn 0.983 / 0.985 / 0.983
+            and on the microburst 0.839 / 0.893 / 0.887; pitch at 0.01 / 0.02 / 0.03 / 0.05, Cm
+            0.944 / 0.945 / 0.946 / 0.946, microburst 0.859 / 0.859 / 0.857 / 0.846, calm
+            0.79 / 0.71 / 0.60 / 0.18, m_de -0.95 / -0.957 / -0.96 / -0.965),
             ``q_angular_acceleration_ground`` [rad/s^2/sqrt(s)] (added on the ground: the gear's
             forces and moments at touchdown and in the rollout are in no relation; with the
             airborne level there, the crosswind scenario's filter gated phi, V_G and psi after
@@ -732,7 +742,41 @@ def _gravity(record, opts: CompatOptions) -> float:
     return km.normal_gravity(float(np.mean(_samples(record, "lat")[1])), height)
 
 
-def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R, opts) -> _FilterRun:
+def _moment_inputs(chans: dict, steps: np.ndarray, on_ground: np.ndarray) -> dict[str, np.ndarray]:
+    """The moment relations' inputs ``(Q, s, control, second input)`` at every filter step
+    ``(K, 4)``, linear between their samples, NaN on the ground (where no relation holds)."""
+    out = {}
+    for name in km.MOMENT_RATE:
+        if name in chans:
+            t, _, *inputs = chans[name]
+            aux = np.stack([np.interp(steps, t, a) for a in inputs], axis=1)  # (K, 4)
+            aux[on_ground] = np.nan
+            out[name] = aux
+    return out
+
+
+def _add_moment_increments(x0: np.ndarray, x1: np.ndarray, Phi: np.ndarray, inputs: dict, k: int) -> np.ndarray:
+    """The state at step ``k`` with the relations' change of the angular accelerations over the
+    step added, ``rate_dot += Q_k (theta . phi_k) - Q_k-1 (theta . phi_k-1)``, so that the random
+    walk is on what the relations leave unexplained (module docstring, "Moment relation"); ``Phi``
+    ``(n, n)`` gets the gradient of that change (in place)."""
+    x1 = x1.copy()
+    lateral = any(name != "moment_m" for name in inputs)
+    beta0 = km.air_data(x0)[0][2] if lateral else None
+    beta1 = km.air_data(x1)[0][2] if lateral else None
+    for name, aux in inputs.items():
+        if np.isnan(aux[k - 1, 0]) or np.isnan(aux[k, 0]):
+            continue
+        m0, g0 = km.moment_model(name, x0, aux[k - 1], beta0)
+        m1, g1 = km.moment_model(name, x1, aux[k], beta1)
+        rate = km.MOMENT_RATE[name]  # g0, g1 are zero at the rate_dot states
+        x1[rate] += m1 - m0
+        Phi[rate] += g1 @ Phi - g0
+    return x1
+
+
+def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R, opts,
+             moment_inputs: dict) -> _FilterRun:
     """Extended Kalman filter with sequential scalar updates (Gelb 1974, sec. 6.1)."""
     n, K = x0.shape[0], len(steps)
     x_filt, x_pred = np.empty((K, n)), np.empty((K, n))
@@ -749,7 +793,10 @@ def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R
     for k in range(K):
         if k:
             dt = steps[k] - steps[k - 1]
+            x_prev = x
             x, Phi = km.transition(x, accel[k - 1], accel[k], dt, g)
+            if moment_inputs:
+                x = _add_moment_increments(x_prev, x, Phi, moment_inputs, k)
             # P_k+1|k = Phi P Phi^T + Q dt   (rectangular rule for the discrete process noise)
             P = Phi @ P @ Phi.T
             P.flat[:: n + 1] += q_steps[k] * dt  # diagonal
@@ -951,10 +998,12 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
     h0 = float(np.interp(steps[0], *_samples(record, "h_p"))) if "h_p" in record else 0.0
     x0, P0 = _initial_state(chans, names, opts, ac, steps[0], h0, _initial_position(record, steps[0]))
     q = _process_noise(n, opts, _angular_acceleration_noise(opts, moment))
-    q_steps = _step_process_noise(q, in_gap, _on_ground(record, steps, ac), opts)
+    on_ground = _on_ground(record, steps, ac)
+    q_steps = _step_process_noise(q, in_gap, on_ground, opts)
     R = np.array([opts.measurement_std.get(c, _MEASUREMENT_STD[c]) ** 2 for c in events.names])
     gravity = _gravity(record, opts)
-    run = _forward(x0, P0, steps, accel, gravity, q_steps, events, step_of_event, R, opts)
+    moment_inputs = _moment_inputs(chans, steps, on_ground)
+    run = _forward(x0, P0, steps, accel, gravity, q_steps, events, step_of_event, R, opts, moment_inputs)
     nis_mean = _check_divergence(run, events.names, opts)
     if run.outliers:
         counts = pd.Series([o["channel"] for o in run.outliers]).value_counts().to_dict()

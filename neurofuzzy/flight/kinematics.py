@@ -46,6 +46,8 @@ __all__ = [
     "air_velocity",
     "air_data",
     "measurement",
+    "moment_model",
+    "MOMENT_RATE",
     "MEASUREMENTS",
     "ANGLE_MEASUREMENTS",
 ]
@@ -68,6 +70,9 @@ WN, WE, WD, BAX, BAY, BAN, BAL, BPS = range(15, 23)
 CY0, CYB, CYDR = range(23, 26)
 CN0, CNA = range(26, 28)
 L0, M0, N0 = 28, 34, 38  # first parameter of each axis' moment relation
+
+# Moment-relation channel -> the angular-acceleration state it models.
+MOMENT_RATE = {"moment_l": PD, "moment_m": QD, "moment_n": RD}
 
 # Measurement models by channel name; the angle channels have wrapped innovations.
 MEASUREMENTS = (
@@ -248,6 +253,40 @@ def air_data(x: np.ndarray, L: np.ndarray | None = None, dL: np.ndarray | None =
     return (V, math.atan2(wa, ua), math.asin(vb / V)), G
 
 
+def moment_model(channel: str, x: np.ndarray, aux, beta: float | None = None) -> tuple[float, np.ndarray]:
+    """Angular acceleration of one moment relation, ``Q (theta . phi)``, and its gradient ``(n,)``.
+
+    ``moment_l``: p_dot = Q (l_0 + l_b beta + l_p p s + l_r r s + l_da da + l_dr dr), ``moment_n``
+    r_dot alike with n_*, ``moment_m``: q_dot = Q (m_0 + m_N CN_m + m_q q s + m_de de), the
+    measured CN_m standing in for alpha; ``aux`` as in :func:`measurement`. The air data enter as
+    inputs: no gradient with respect to sideslip (module compat, "Moment relation").
+
+    Args:
+        channel: a key of :data:`MOMENT_RATE`.
+        x: state ``(n,)`` with the moment parameters.
+        aux: ``(Q, s, control, second input)``.
+        beta: sideslip [rad] for the lateral relations; ``None``: from ``x``.
+    """
+    n = x.shape[0]
+    qf, sc, control, second = aux[0], aux[1], aux[2], aux[3]
+    gradient = np.zeros(n)
+    if channel == "moment_m":
+        phi_reg = np.array([1.0, second, x[Q] * sc, control])  # (4,) regressors
+        theta = x[M0:M0 + 4]
+        gradient[Q] = qf * theta[2] * sc
+        gradient[M0:M0 + 4] = qf * phi_reg
+        return qf * float(theta @ phi_reg), gradient
+    if beta is None:
+        beta = air_data(x)[0][2]
+    i0 = L0 if channel == "moment_l" else N0
+    phi_reg = np.array([1.0, beta, x[P] * sc, x[R] * sc, control, second])  # (6,) regressors
+    theta = x[i0:i0 + 6]
+    gradient[P] = qf * theta[2] * sc
+    gradient[R] = qf * theta[3] * sc
+    gradient[i0:i0 + 6] = qf * phi_reg
+    return qf * float(theta @ phi_reg), gradient
+
+
 def measurement(channel: str, x: np.ndarray, aux: tuple[float, float] = (0.0, 0.0)):
     """Predicted value of one channel and its gradient.
 
@@ -319,27 +358,11 @@ def measurement(channel: str, x: np.ndarray, aux: tuple[float, float] = (0.0, 0.
         h = 2.0 * k * V * cn * G[0] + kv2 * x[CNA] * G[1]
         h[CN0], h[CNA], h[BAN] = kv2, kv2 * alpha, 1.0
         return kv2 * cn + x[BAN], h
-    if channel in ("moment_l", "moment_n"):
-        # 0 = p_dot - Q (l_0 + l_b beta + l_p p s + l_r r s + l_da da + l_dr dr)   (pseudo-measurement;
-        # r_dot alike with n_*): equation-error moment model, Klein & Morelli 2006 sec. 5.1
-        qf, sc, da, dr = aux
-        i0, rate = (L0, PD) if channel == "moment_l" else (N0, RD)
-        phi_reg = np.array([1.0, beta, x[P] * sc, x[R] * sc, da, dr])  # (6,) regressors
-        theta = x[i0:i0 + 6]
-        h = np.zeros(n)
-        h[rate] += 1.0
-        h[P] -= qf * theta[2] * sc
-        h[R] -= qf * theta[3] * sc
-        h[i0:i0 + 6] = -qf * phi_reg
-        return x[rate] - qf * (theta @ phi_reg), h
-    if channel == "moment_m":
-        # 0 = q_dot - Q (m_0 + m_N CN_m + m_q q s + m_de de): CN_m, measured, stands in for alpha
-        qf, sc, de, cn = aux
-        phi_reg = np.array([1.0, cn, x[Q] * sc, de])  # (4,) regressors
-        theta = x[M0:M0 + 4]
-        h = np.zeros(n)
-        h[QD] = 1.0
-        h[Q] -= qf * theta[2] * sc
-        h[M0:M0 + 4] = -qf * phi_reg
-        return x[QD] - qf * (theta @ phi_reg), h
+    if channel in MOMENT_RATE:
+        # 0 = rate_dot - Q (theta . phi)   (pseudo-measurement; equation-error moment model,
+        # Klein & Morelli 2006 sec. 5.1)
+        model, gradient = moment_model(channel, x, aux, beta)
+        h = -gradient
+        h[MOMENT_RATE[channel]] += 1.0
+        return x[MOMENT_RATE[channel]] - model, h
     raise ValueError(f"unknown measurement channel {channel!r}; expected one of {list(MEASUREMENTS)}")
