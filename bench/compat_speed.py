@@ -3,12 +3,16 @@
 The default scenario (crosswind_landing) is flown from a higher start so that the record lasts
 about 300 s (the issue's target: filter + smoother in under 3 s on 2 cores). Rows:
 
-- ``reconstruct``: the whole public call (channels -> events, filter, smoother, output table).
-- ``forward + RTS``: this module's filter and smoother alone, on the prepared events.
+- ``reconstruct``: the whole public call (channels -> events, filter, smoother, output table)
+  with the defaults (side-force, normal-force and the three moment relations, 44 states).
+- ``forward + RTS``: this module's filter and smoother alone, on the prepared events of the
+  side-force model (26 states), the model the filterpy row runs too.
 - ``filterpy EKF + RTS``: ``filterpy.kalman.ExtendedKalmanFilter`` stepped over the same events
   (same state equations, transition matrix, measurement models and noise; one vector update per
   step with all its samples, angle-wrapped residuals; no gating), followed by this module's RTS
   pass (filterpy has no EKF smoother).
+- ``reconstruct + extract_coefficients``: the issue's processing (filter, smoother, coefficients
+  with the axial-force thrust smoother), also scaled to 300 s of record against the target.
 
 Ratios are against ``forward + RTS`` measured in the same run. Run: ``python bench/compat_speed.py``.
 """
@@ -30,6 +34,7 @@ from neurofuzzy.errors import NeurofuzzyWarning
 from neurofuzzy.flight import compat
 from neurofuzzy.flight import kinematics as km
 from neurofuzzy.flight.aircraft import load_aircraft
+from neurofuzzy.flight.coefficients import extract_coefficients
 from neurofuzzy.flight.fdr import read_fdr
 from neurofuzzy.flight.simulate import simulate
 
@@ -141,9 +146,13 @@ def main(argv=None) -> int:
         def reference():
             compat._smooth(_filterpy_run(prep, opts), out_idx)
 
+        def processing():
+            extract_coefficients(compat.reconstruct(record), record)
+
         rows = list(_best_interleaved(
             {"reconstruct": lambda: compat.reconstruct(record), "forward + RTS": ours,
-             "filterpy EKF + RTS": reference}, args.repeat,
+             "filterpy EKF + RTS": reference, "reconstruct + extract_coefficients": processing},
+            args.repeat,
         ).items())
     duration = float(steps[-1] - steps[0])
     base = rows[1][1]
@@ -154,6 +163,9 @@ def main(argv=None) -> int:
     print(f"record {duration:.1f} s, {len(steps)} filter steps, {len(events.time)} measurement samples, "
           f"{len(x0)} states; best of {args.repeat}")
     print(table.to_string(index=False, float_format="{:.3g}".format))
+    total = rows[3][1] * 300.0 / duration
+    print(f"processing scaled to 300 s of record: {total:.2f} s (target < 3 s on 2 cores): "
+          f"{'met' if total < 3.0 else 'missed'}")
     return 0
 
 
