@@ -320,6 +320,29 @@ def test_identifiability_rule_and_table():
     assert out["outside"].tolist() == ["", "", "alpha"]
 
 
+def test_models_that_disagree_are_not_identified():
+    flag, reason = identifiable([1.0, 1.0, 1.0], [0.9, 0.9, 0.0], [1.1, 1.1, 2.0], 10.0,
+                                IdentifiabilityConfig(0.5, 3.0, max_model_disagreement=0.1),
+                                disagreement=[0.05, 0.2, 0.2])
+    assert reason.tolist() == ["identified", "models disagree", "band too wide"]
+    # two kinds of model of Cm: alpha slopes -1.0 and -1.3 (26 % apart), the same elevator slope
+    def cm(cma):
+        return Analytic(["alpha", "alpha_dot", "q", "de", "mach"], lambda c: cma * c["alpha"] - 1.1 * c["de"])
+
+    models = {"FLM": {"Cm": ModelEnsemble([cm(-1.0)] * 2)}, "FFNN": {"Cm": ModelEnsemble([cm(-1.3)] * 2)}}
+    sp = set_point_conditions(flight())
+    out = identifiability(set_point_table(models, sp, ["Cma", "Cmde"], b=B_SPAN, cbar=CBAR), models)
+    cma, cmde = out[out.derivative == "Cma"], out[out.derivative == "Cmde"]
+    np.testing.assert_allclose(cma["disagreement"], 0.3 / 1.15, rtol=1e-6)
+    assert (cma["reason"] == "models disagree").all()
+    np.testing.assert_allclose(cmde["disagreement"], 0.0, atol=1e-9)
+    assert cmde["identifiable"].all()
+    # one kind alone: no cross-check
+    flm = {"FLM": models["FLM"]}
+    alone = identifiability(set_point_table(flm, sp, ["Cma"], b=B_SPAN, cbar=CBAR), flm)
+    assert alone["disagreement"].isna().all() and alone["identifiable"].all()
+
+
 def test_end_to_end_fitted_flm_saved_and_loaded(tmp_path):
     """An FLM fitted by least squares on data of known derivatives, exported and loaded, then analysed."""
     from neurofuzzy.analysis.ensemble import bootstrap_flm

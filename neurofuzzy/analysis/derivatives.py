@@ -621,10 +621,14 @@ def identifiability(
     :func:`set_point_conditions`: then rows whose condition lies outside the model's training
     envelope are ``"extrapolated"``; ``training`` (optional, with ``conditions``) the training rows:
     then ``support`` counts those near the condition (within ``config.support_steps`` steps in the
-    perturbed input and in the swept angle) and too few make ``"sparse data"``. Returns ``table``
-    with ``excitation`` (input range over the step), ``relative_width`` ((upper - lower) /
-    |estimate|), ``outside`` (the inputs outside the envelope, ``;``-separated, empty if none or no
-    conditions given), ``support`` (NaN without ``training``), ``identifiable`` (bool), ``reason``.
+    perturbed input and in the swept angle) and too few make ``"sparse data"``. Where the table has
+    several model labels for a derivative and condition (FLM and FFNN), their relative spread
+    ``disagreement`` = (max - min) / mean |estimate| above ``config.max_model_disagreement`` makes
+    ``"models disagree"`` (:mod:`.ensemble`). Returns ``table`` with ``excitation`` (input range
+    over the step), ``relative_width`` ((upper - lower) / |estimate|), ``outside`` (the inputs
+    outside the envelope, ``;``-separated, empty if none or no conditions given), ``support`` (NaN
+    without ``training``), ``disagreement`` (NaN with one label), ``identifiable`` (bool),
+    ``reason``.
     """
     config = config or IdentifiabilityConfig()
     if training is not None and conditions is None:
@@ -659,9 +663,16 @@ def identifiability(
         out["relative_width"] = (out["upper"] - out["lower"]) / out["estimate"].abs()
     out["outside"] = outside
     out["support"] = np.asarray(support, dtype=np.float64)
+    # spread of the model kinds' estimates at the same derivative and condition
+    estimates = out.groupby(["derivative", "condition"])["estimate"]
+    spread = estimates.transform("max") - estimates.transform("min")
+    scale = out["estimate"].abs().groupby([out["derivative"], out["condition"]]).transform("mean")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out["disagreement"] = np.where(estimates.transform("size") > 1, spread / scale, np.nan)
     flag, reason = identifiable(out["estimate"], out["lower"], out["upper"], out["excitation"], config,
                                 extrapolated=np.asarray([bool(o) for o in outside]),
-                                support=None if training is None else out["support"].to_numpy())
+                                support=None if training is None else out["support"].to_numpy(),
+                                disagreement=out["disagreement"].to_numpy())
     out["identifiable"] = flag
     out["reason"] = reason
     return out

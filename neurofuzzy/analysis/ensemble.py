@@ -8,6 +8,18 @@ band is narrow relative to the value and the input it is taken with was actually
 training data (its range over the training rows, the model's envelope, spans several
 perturbation steps). A model given without an ensemble has no band and is never called
 identifiable.
+
+The band measures how much the refits vary, not the model form: an FLM and an FFNN fitted to
+the same rows can each be stable under refitting and still disagree, where the data confound
+inputs or leave a curvature unresolved. Where both kinds estimate a derivative at a condition,
+as the paper does (the FFNN verifies the FLM), the two must also agree within
+``max_model_disagreement`` (default 10 %). On the default JSBSim scenario
+(bench/derivative_recovery.py) it flags 6 of the 18 set points inside the envelope: Cma and
+Cmde at alpha = 5 deg and CYb and Cnb at beta = -5 deg, where the FFNN (and for Cma the FLM
+too) is 18-35 % off the simulator's derivative, and CNa at alpha = 0 and Cnr at beta = 0, where
+the FFNN is 13-14 % off and the FLM within 2 %. It cannot catch an error both kinds share or
+one smaller than the tolerance: the FFNN's Cmde at alpha = 0 (20 % off, 8 % from the FLM) and Clb
+(both 14-19 % low) stay "identified". Agreement is necessary, not sufficient.
 """
 
 from __future__ import annotations
@@ -79,15 +91,19 @@ class IdentifiabilityConfig:
     ``min_excitation``: the input's training range at least this many perturbation steps.
     ``min_support``: at least this many training rows near the condition, "near" meaning within
     ``support_steps`` perturbation steps in the perturbed input and in the swept angle.
+    ``max_model_disagreement``: where several model kinds estimate the derivative at the
+    condition, their spread ``max - min`` at most this fraction of the mean ``|estimate|``.
     """
 
     max_relative_width: float = 0.5
     min_excitation: float = 3.0
     min_support: int = 10
     support_steps: float = 2.0
+    max_model_disagreement: float = 0.1
 
     def __post_init__(self) -> None:
-        for key in ("max_relative_width", "min_excitation", "min_support", "support_steps"):
+        for key in ("max_relative_width", "min_excitation", "min_support", "support_steps",
+                    "max_model_disagreement"):
             if not getattr(self, key) > 0:
                 raise ValueError(f"IdentifiabilityConfig: {key} must be positive, got {getattr(self, key)!r}")
 
@@ -101,14 +117,17 @@ def identifiable(
     *,
     extrapolated: np.ndarray | None = None,
     support: np.ndarray | None = None,
+    disagreement: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The identifiability rule, element-wise over ``(B,)`` arrays.
 
     ``extrapolated`` (bool ``(B,)``, optional) marks conditions outside the training envelope;
-    ``support`` (``(B,)``, optional) counts the training rows near each condition. Returns
-    ``(flag (B,) bool, reason (B,) str)`` with reasons, in this order of precedence, ``"no
-    ensemble"`` (NaN band), ``"extrapolated"``, ``"sparse data"``, ``"input not excited"``,
-    ``"band too wide"`` and ``"identified"``.
+    ``support`` (``(B,)``, optional) counts the training rows near each condition;
+    ``disagreement`` (``(B,)``, optional) is the relative spread of the model kinds' estimates
+    (NaN: a single kind, no check). Returns ``(flag (B,) bool, reason (B,) str)`` with reasons, in
+    this order of precedence, ``"no ensemble"`` (NaN band), ``"extrapolated"``, ``"sparse
+    data"``, ``"input not excited"``, ``"band too wide"``, ``"models disagree"`` and
+    ``"identified"``.
     """
     config = config or IdentifiabilityConfig()
     estimate, lower, upper = (np.asarray(a, dtype=np.float64) for a in (estimate, lower, upper))
@@ -120,11 +139,13 @@ def identifiable(
     not_excited = excitation < config.min_excitation
     with np.errstate(invalid="ignore"):
         too_wide = ~((upper - lower) <= config.max_relative_width * np.abs(estimate))
-    reason = np.where(no_band, "no ensemble",
-                      np.where(outside, "extrapolated",
-                               np.where(sparse, "sparse data",
-                                        np.where(not_excited, "input not excited",
-                                                 np.where(too_wide, "band too wide", "identified")))))
+        disagree = (np.zeros(estimate.shape, dtype=bool) if disagreement is None
+                    else np.asarray(disagreement, dtype=np.float64) > config.max_model_disagreement)
+    reason = np.select(
+        [no_band, outside, sparse, not_excited, too_wide, disagree],
+        ["no ensemble", "extrapolated", "sparse data", "input not excited", "band too wide", "models disagree"],
+        default="identified",
+    )
     return reason == "identified", reason
 
 

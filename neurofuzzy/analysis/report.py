@@ -547,7 +547,7 @@ def analysis_report(
         table4=table4,
         figures=written,
         extra_tables={"identifiability": verdict[["derivative", "condition", "model", "excitation",
-                                                   "relative_width", "outside", "support", "identifiable",
+                                                   "relative_width", "outside", "support", "disagreement", "identifiable",
                                                    "reason"]],
                       "hysteresis": loop_table(loops)},
         data_tables={"derivatives_path": histories, "oscillatory_path": oscillatory, "ground_effect": ground},
