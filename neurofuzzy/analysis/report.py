@@ -97,6 +97,18 @@ _EXTRA_TITLES = {
     "ground_effect": "Ground effect at alpha = 3 deg",
 }
 
+#: What a reader needs to read a known extra table, shown above it.
+_EXTRA_NOTES = {
+    "identifiability": (
+        "A set-point derivative is identified when its ensemble band is narrow against the estimate "
+        "(relative_width), the input it is taken with was excited in the flight (excitation: its training "
+        "range in perturbation steps), enough training rows lie near the condition (support), the condition "
+        "is inside the training envelope (outside), and the FLM and the FFNN agree (disagreement: the spread "
+        "of their estimates over the mean |estimate|). The band measures how much refits vary and the "
+        "agreement the model form; neither sees an error both models share."
+    ),
+}
+
 _DEG = 180.0 / math.pi
 
 
@@ -379,6 +391,8 @@ def rebuild_report(
     for path in extras:
         name = path.stem[len(_EXTRA_PREFIX):]
         blocks.append(_Block("heading", _EXTRA_TITLES.get(name, name.replace("_", " "))))
+        if name in _EXTRA_NOTES:
+            blocks.append(_Block("paragraph", _EXTRA_NOTES[name]))
         blocks.append(_Block("table", "", pd.read_csv(path)))
 
     data_files = sorted(path.name for path in run_dir.glob(f"{_DATA_PREFIX}*.csv"))
