@@ -527,11 +527,14 @@ def _moment_channels(record, aircraft: Aircraft, axes) -> dict:
     # CN_m = a_N / (qbar S / m) = a_N / (k V^2): the normal-force coefficient the 8-Hz accelerometer
     # measures (its bias over k V^2 goes into m_0)
     cn_measured = a_n / (_side_force_factor(record, t_an, aircraft) * np.interp(t_an, t_va, va) ** 2)
+    second_inputs = {"CN_m": (t_an, cn_measured)}
+    if "dr" in record:
+        second_inputs["dr"] = _samples(record, "dr")
     out = {}
     for name, control, second, length, inertia in (
-        ("moment_l", "da", lambda t: np.interp(t, *_samples(record, "dr")), aircraft.b, aircraft.Ixx),
-        ("moment_m", "de", lambda t: np.interp(t, t_an, cn_measured), aircraft.cbar, aircraft.Iyy),
-        ("moment_n", "da", lambda t: np.interp(t, *_samples(record, "dr")), aircraft.b, aircraft.Izz),
+        ("moment_l", "da", "dr", aircraft.b, aircraft.Ixx),
+        ("moment_m", "de", "CN_m", aircraft.cbar, aircraft.Iyy),
+        ("moment_n", "da", "dr", aircraft.b, aircraft.Izz),
     ):
         if name not in (MOMENT_AXES[a][0] for a in axes):
             continue
@@ -541,7 +544,7 @@ def _moment_channels(record, aircraft: Aircraft, axes) -> dict:
         speed = np.interp(t, t_va, va)
         # Q = qbar S l / I = (rho S / (2 m)) m V^2 l / I
         gain = _side_force_factor(record, t, aircraft) * aircraft.mass * speed**2 * length / inertia
-        out[name] = (t, np.zeros(len(t)), gain, length / (2.0 * speed), u, second(t))
+        out[name] = (t, np.zeros(len(t)), gain, length / (2.0 * speed), u, np.interp(t, *second_inputs[second]))
     return out
 
 
