@@ -17,7 +17,9 @@ R^2 against the truth coefficients (extract_coefficients on the state). Both R^2
 record can hold at best). On the calm scenario the lateral truth (p_dot, r_dot, Cy, Cl, Cn) is
 nearly constant, so its R^2 is not meaningful (large negative numbers from tiny errors).
 
-Run: ``python bench/compat_accuracy.py [--scenarios a b ...] [--set option=value ...] [--truth-bandwidth HZ]``.
+Run: ``python bench/compat_accuracy.py [--scenarios a b ...] [--set option=value ...] [--seed N]
+[--truth-bandwidth HZ]``; ``--seed`` flies every scenario with another turbulence and sensor-noise
+seed than its config's (the options were chosen on the configs' seeds: other seeds are held out).
 Targets: W_x < 1.5 kt, W_z < 1 kt; with the side force W_y < 1.5 kt, beta < 0.5 deg; p, q, r
 < 0.3 deg/s; biases within 0.003 g.
 """
@@ -25,6 +27,7 @@ Targets: W_x < 1.5 kt, W_z < 1 kt; with the side force W_y < 1.5 kt, beta < 0.5 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import time
 import warnings
@@ -114,6 +117,8 @@ def main(argv=None) -> int:
     parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
     parser.add_argument("--set", nargs="*", default=[], metavar="OPTION=VALUE",
                         help="reconstruct options for every run, e.g. q_wind=2.0 moment_relation=()")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="turbulence/noise seed for every scenario instead of its own (a held-out flight)")
     parser.add_argument("--truth-bandwidth", type=float, default=None, metavar="HZ",
                         help="score the R^2 columns against the truth low-passed to HZ (2: a 4-Hz record's Nyquist band)")
     args = parser.parse_args(argv)
@@ -121,6 +126,8 @@ def main(argv=None) -> int:
     rows = []
     for name in args.scenarios:
         scenario = load_scenario(CONFIG_DIR / "scenarios" / f"{name}.yaml")
+        if args.seed is not None:
+            scenario = dataclasses.replace(scenario, seed=args.seed)
         fdr_table, truth = simulate(scenario)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", NeurofuzzyWarning)

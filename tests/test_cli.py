@@ -58,3 +58,26 @@ def test_pipeline_end_to_end_on_the_short_final(tmp_path, capsys, monkeypatch):
     assert (run_dir / "table2_wind.csv").is_file()
     assert (run_dir / "report.html").is_file() and (run_dir / "fig12_windshear.png").is_file()
     assert len(list((run_dir / "models").glob("*/model.pt"))) == 12
+
+
+TARGETED = ("CNa", "Cma", "CYb", "Cnb", "Cmde", "Cndr")
+
+
+@pytest.mark.slow
+def test_default_main_job_meets_the_model_and_derivative_targets(tmp_path):
+    """Issue 5 on the default scenario: every model reaches R^2 >= 0.95 on its held-out blocks,
+    and every set point of the targeted derivatives that the tool calls identified is within
+    15 % of JSBSim's own derivative (bench/derivative_recovery.py prints the whole table). Each
+    derivative and model has at least one identified set point, so the check is not empty."""
+    assert main(["pipeline", "--runs-dir", str(tmp_path), "--name", "default"]) == 0
+    run_dir = tmp_path / "default"
+    table3 = pd.read_csv(run_dir / "table3_models.csv")
+    assert (table3["r2_val"] >= 0.95).all(), table3
+    table4 = pd.read_csv(run_dir / "table4_derivatives.csv")
+    verdicts = pd.read_csv(run_dir / "report_table_identifiability.csv")
+    rows = table4.merge(verdicts[["derivative", "condition", "model", "identifiable"]],
+                        on=["derivative", "condition", "model"])
+    rows = rows[rows["derivative"].isin(TARGETED) & rows["identifiable"]]
+    error = (rows["estimate"] - rows["truth"]).abs() / rows["truth"].abs()
+    assert (error <= 0.15).all(), rows.assign(error=error)
+    assert set(zip(rows["derivative"], rows["model"])) == {(d, m) for d in TARGETED for m in ("FLM", "FFNN")}

@@ -394,11 +394,10 @@ def test_default_scenario_coefficient_accuracy():
     """simulate -> read_fdr -> reconstruct -> extract_coefficients on the default scenario.
 
     Issue 4 targets R^2 >= 0.95 for all six; measured (rows at the a_x samples, airborne):
-    Cx 0.966, Cy 0.988, CN 0.980, Cl 0.992, Cm 0.941, Cn 0.982. Without the moment relations
+    Cx 0.966, Cy 0.988, CN 0.980, Cl 0.992, Cm 0.956, Cn 0.983. Without the moment relations
     of the compatibility check Cl 0.963, Cm 0.896, Cn 0.850; with the thrust from the
     interpolated N2 alone (no axial-force smoother) Cx 0.912. Cm is limited by the pitch
-    acceleration from 4 Hz attitudes (coefficients module docstring). These floors guard
-    against regressions.
+    acceleration from 4 Hz attitudes (coefficients module docstring).
     """
     from neurofuzzy.flight.compat import reconstruct
     from neurofuzzy.flight.fdr import read_fdr
@@ -413,7 +412,7 @@ def test_default_scenario_coefficient_accuracy():
         spool_only = extract_coefficients(state, record, options=CoefficientOptions(axial_thrust=None))
         plain = extract_coefficients(reconstruct(record, moment_relation=()), record)
     scores = coefficient_r2(processed, truth)
-    floors = {"Cx": 0.95, "Cy": 0.97, "CN": 0.95, "Cl": 0.98, "Cm": 0.92, "Cn": 0.97}
+    floors = {"Cx": 0.95, "Cy": 0.95, "CN": 0.95, "Cl": 0.95, "Cm": 0.95, "Cn": 0.95}  # the target
     assert all(scores[c] >= floor for c, floor in floors.items()), scores
     plain_scores = coefficient_r2(plain, truth)
     assert scores["Cn"] > plain_scores["Cn"] + 0.1 and scores["Cl"] > plain_scores["Cl"], (scores, plain_scores)

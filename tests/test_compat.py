@@ -277,6 +277,24 @@ def test_moment_increments_drive_the_angular_accelerations(rng):
     np.testing.assert_array_equal(compat._add_moment_increments(x, z1, Phi_g, grounded, 1), plain)
 
 
+def test_pitch_relation_reads_the_smoothed_measured_cn(turning_record):
+    # the pitch relation's second input is CN_m = a_N / (k V^2), a centred moving mean over
+    # moment_cn_window accelerometer samples, at the elevator samples
+    record = FDRRecord(dict(turning_record.channels), turning_record.meta)
+    t_an = record["a_N"].t
+    record.channels["de"] = Channel("de", t_an[::2], np.zeros(len(t_an[::2])), "rad", 4.0)
+    aircraft = load_aircraft()
+    t_va, va = compat._true_airspeed(record)
+    cn = record["a_N"].values / (compat._side_force_factor(record, t_an, aircraft) * np.interp(t_an, t_va, va) ** 2)
+    for window in (1, 3):
+        t, _, _, _, de, second = compat._moment_channels(record, aircraft, ("pitch",), window)["moment_m"]
+        np.testing.assert_array_equal(t, t_an[::2])
+        inner = slice(2, -2)  # away from the ends, where the mean is padded
+        expected = cn if window == 1 else np.convolve(cn, np.ones(3) / 3, mode="same")
+        np.testing.assert_allclose(second[inner], expected[::2][inner], rtol=1e-12)
+    assert np.std(np.diff(second)) < np.std(np.diff(cn[::2]))  # the mean removes sample noise
+
+
 def test_moment_relation_option(turning_record):
     with pytest.raises(ValueError, match="moment_relation"):
         CompatOptions(moment_relation=("roll", "heave"))
@@ -288,7 +306,7 @@ def test_moment_relation_option(turning_record):
 
 
 def test_step_process_noise_adds_gap_and_ground_terms():
-    opts = CompatOptions(gap_accel_std=2.0, q_angular_acceleration_ground=3.0)
+    opts = CompatOptions(gap_accel_std=2.0, q_angular_acceleration_ground=3.0, q_velocity_ground=0.5)
     q = np.arange(1.0, len(km.state_names(True)) + 1)
     in_gap = np.array([False, True, False, True])
     on_ground = np.array([False, False, True, True])
@@ -297,7 +315,7 @@ def test_step_process_noise_adds_gap_and_ground_terms():
     np.testing.assert_array_equal(steps[0], q)  # airborne, no gap
     extra = steps - q
     velocity, rate_dot = slice(km.U, km.W + 1), slice(km.PD, km.RD + 1)
-    np.testing.assert_allclose(extra[:, velocity], [[0.0] * 3, [4.0] * 3, [0.0] * 3, [4.0] * 3])
+    np.testing.assert_allclose(extra[:, velocity], [[0.0] * 3, [4.0] * 3, [0.25] * 3, [4.25] * 3])
     np.testing.assert_allclose(extra[:, rate_dot], [[0.0] * 3, [0.0] * 3, [9.0] * 3, [9.0] * 3])
     others = np.setdiff1d(np.arange(len(q)), np.r_[km.U:km.W + 1, km.PD:km.RD + 1])
     assert np.all(extra[:, others] == 0.0)
@@ -424,6 +442,9 @@ def test_unknown_option_is_named():
 def test_bad_option_value():
     with pytest.raises(ValueError, match="gate_sigma"):
         CompatOptions(gate_sigma=-1.0)
+    for bad in (0, 2.5, True):
+        with pytest.raises(ValueError, match="moment_cn_window must be a positive integer"):
+            CompatOptions(moment_cn_window=bad)
     with pytest.raises(ValueError, match="measurement_std: unknown channel"):
         CompatOptions(measurement_std={"Vx": 1.0})
 

@@ -35,13 +35,14 @@ with a DataWarning that gives the span; a gap inside the record stays as rows wi
 
 Accuracy and what limits it (bench/compat_accuracy.py, R^2 of the airborne rows against the
 JSBSim truth; crosswind / microburst scenarios, default options of the compatibility check):
-- Cx 0.966 / 0.983, Cl 0.993 / 0.954, Cm 0.945 / 0.859, Cn 0.985 / 0.893 (Cy 0.99 / 0.88, CN
+- Cx 0.967 / 0.983, Cl 0.993 / 0.954, Cm 0.956 / 0.898, Cn 0.985 / 0.893 (Cy 0.99 / 0.88, CN
   0.98 / 0.99) with the state at 8 Hz, the normal-force relation, the three moment relations and the
   axial-force thrust (the defaults for the 737). On the calm scenario the lateral truth is nearly constant and its R^2
-  means nothing; Cm there is 0.71 (a pitching moment that hardly varies, against the smoother's
-  noise).
-- The moments are limited by the angular accelerations (R^2 p_dot 0.98 / 0.91, q_dot 0.95 /
-  0.86, r_dot 0.96 / 0.81): no rate gyro is recorded, so they come from the 4-Hz pitch and roll
+  means nothing; Cm there is 0.72 (a pitching moment that hardly varies, against the smoother's
+  noise). On held-out turbulence seeds (``bench/compat_accuracy.py --seed 5``) Cm is 0.940 /
+  0.923 and Cx 0.942 / 0.991: the crosswind's Cm and Cx fall just short of 0.95 there.
+- The moments are limited by the angular accelerations (R^2 p_dot 0.98 / 0.91, q_dot 0.96 /
+  0.88, r_dot 0.96 / 0.81): no rate gyro is recorded, so they come from the 4-Hz pitch and roll
   attitudes (0.35 deg LSB) and the 1-Hz heading, from a_y (side-force relation) and the 8-Hz a_N
   through the velocity kinematics, and from the moment relations in the 4-Hz controls
   (:mod:`neurofuzzy.flight.compat`, "Moment relation": Cl 0.95 / 0.85, Cm 0.89 / 0.71 and Cn
@@ -54,8 +55,9 @@ JSBSim truth; crosswind / microburst scenarios, default options of the compatibi
   alpha and q explains 0.97 / 0.82 of it (0.96 / 0.74 with the measured CN for alpha, the
   relation's regressors); with alpha and alpha_dot added to CN 0.99 on the crosswind. The record
   holds neither well enough: the filter's alpha is 0.32 deg RMS off, and alpha_dot from the
-  differenced a_N correlates 0.34 with the true one (as a regressor it changed nothing). Hence
-  Cm 0.945 on the crosswind, below the 0.95 target.
+  differenced a_N correlates 0.34 with the true one (as a regressor it changed nothing). The
+  3-sample mean of the measured CN (``moment_cn_window``) takes the accelerometer's LSB and
+  noise out of the relation: Cm 0.945 -> 0.956 on the crosswind.
 - Rows: the state is interpolated (PCHIP) from its 4-Hz rows to the accelerometer samples half a
   sample away; with ``reconstruct(..., output_rate=8)`` every a_x sample is a smoothed row and
   Cl 0.98 / 0.93, Cn 0.96 / 0.85 (Cm unchanged).

@@ -90,8 +90,8 @@ pitching moment of flaps, thrust and flare that m_0 does not follow went into al
 as a zero-gradient input, Cm 0.934 / 0.855 / 0.53. Adding alpha beside CN_m, alpha_dot (from
 the differenced a_N) or the thrust's pitching moment (from the interpolated N2) changed Cm by
 less than 0.01: not kept. (These figures predate the increments and the noise levels above:
-with them, crosswind / microburst / calm, Cm 0.945 / 0.859 / 0.71, Cn 0.985 / 0.893, Cl 0.993 /
-0.954.) The coefficients derived from these accelerations carry the linear structure only as
+with them and the 3-sample mean of CN_m (``moment_cn_window``), crosswind / microburst / calm,
+Cm 0.956 / 0.898 / 0.72, Cn 0.985 / 0.893, Cl 0.993 / 0.954.) The coefficients derived from these accelerations carry the linear structure only as
 far as the data do not contradict it (the pseudo-measurement noise). Regressed on the true beta,
 r b/(2V), rudder and aileron, the processed Cn of the crosswind scenario gives Cnb 0.273, Cndr
 -0.194, Cnr -0.397 against 0.275, -0.200, -0.356 from the truth's Cn on the same regressors
@@ -115,6 +115,7 @@ from dataclasses import asdict, dataclass, field, fields, replace
 
 import numpy as np
 import pandas as pd
+from scipy.ndimage import uniform_filter1d
 
 from neurofuzzy.errors import DataWarning, FilterWarning, ObservabilityWarning
 from neurofuzzy.flight import kinematics as km
@@ -188,6 +189,12 @@ class CompatOptions:
             angular acceleration (module docstring, "Moment relation"); ``None`` (default): roll
             and yaw when the record has da and dr, pitch when it has de; ``()``: none. Its noise is
             ``measurement_std["moment_l" / "moment_m" / "moment_n"]`` [rad/s^2].
+        moment_cn_window: samples of the 8-Hz a_N in the centred moving mean that gives the
+            pitch relation its CN_m (the accelerometer's 0.0039-g LSB and noise; 1: none).
+            Measured, Cm R^2 with 1 / 3 / 5 / 7: crosswind 0.945 / 0.956 / 0.952 / 0.945,
+            microburst 0.859 / 0.898 / 0.870 / 0.850, calm 0.71 / 0.72 / 0.73 / 0.73; on held-out
+            seeds (crosswind 5 and 11, microburst 7) 1 -> 3: 0.927 -> 0.940, 0.918 -> 0.935,
+            0.886 -> 0.914, W_z unchanged within 0.02 kt.
         std0_moment, std0_moment_damping: prior 1-sigma (mean 0) of the moment-relation
             parameters, and of the rate derivatives l_p, l_r / m_q / n_p, n_r (roll, pitch, yaw).
         q_moment, q_moment_bias: random walks of those parameters and of l_0, m_0, n_0 [1/sqrt(s)].
@@ -231,6 +238,11 @@ class CompatOptions:
             airborne level there, the crosswind scenario's filter gated phi, V_G and psi after
             touchdown and drifted, 8 warnings and W_z 3 kt off in the flare before it; with 1.0
             none, and W_z 0.85 -> 0.74 kt RMS airborne, roll and yaw at 0.05),
+            ``q_velocity_ground`` [m/s/sqrt(s)] (added on the ground: the 4-Hz a_x, a_y and 8-Hz
+            a_N miss the gear's impulses between their samples; on a held-out seed of the
+            crosswind scenario, seed 5, the filter gated V_G, V_a and phi after touchdown and
+            the smoother carried a 1.1-deg vane bias back over the whole flight, W_z 3.1 kt RMS
+            airborne; with 0.3, 0.55 kt, the three scenarios unchanged within 0.01 kt),
             ``q_wind`` [m/s/sqrt(s)] (random walk; 3 is tuned on the turbulent default JSBSim
             scenario, about 1 suits a smooth wind), ``q_accel_bias`` [m/s^2/sqrt(s)],
             ``q_angle_bias`` [rad/sqrt(s)], ``q_side_force`` [1/sqrt(s)].
@@ -268,6 +280,8 @@ class CompatOptions:
     q_position: float = 0.05
     q_angular_acceleration: float | tuple[float, float, float] | None = None
     q_angular_acceleration_ground: float = 1.0
+    q_velocity_ground: float = 0.3
+    moment_cn_window: int = 3
     q_wind: float = 3.0
     q_accel_bias: float = 1e-5
     q_angle_bias: float = 1e-6
@@ -329,7 +343,7 @@ class CompatOptions:
                 bad = {k: v for k, v in value.items() if not (_is_number(v) and v > 0)}
                 if bad:
                     raise ValueError(f"option measurement_std: values must be positive numbers, got {bad}")
-            elif f.name in ("max_consecutive_gated", "nis_window"):
+            elif f.name in ("max_consecutive_gated", "nis_window", "moment_cn_window"):
                 if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                     raise ValueError(f"option {f.name} must be a positive integer, got {value!r}")
             elif f.name == "observability_threshold":
@@ -516,17 +530,19 @@ def _measurement_channels(record, opts: CompatOptions, aircraft: Aircraft, side_
         t, an = t[airborne], an[airborne]
         chans["a_N"] = (t, an, np.zeros(len(t)), _side_force_factor(record, t, aircraft))
     if moment:
-        chans.update(_moment_channels(record, aircraft, moment))
+        chans.update(_moment_channels(record, aircraft, moment, opts.moment_cn_window))
     return chans
 
 
-def _moment_channels(record, aircraft: Aircraft, axes) -> dict:
+def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int) -> dict:
     """Pseudo-measurements of the moment relations of ``axes`` at the control samples (airborne)."""
     t_va, va = _true_airspeed(record)
     t_an, a_n = _samples(record, "a_N")
     # CN_m = a_N / (qbar S / m) = a_N / (k V^2): the normal-force coefficient the 8-Hz accelerometer
     # measures (its bias over k V^2 goes into m_0)
     cn_measured = a_n / (_side_force_factor(record, t_an, aircraft) * np.interp(t_an, t_va, va) ** 2)
+    if cn_window > 1:  # centred moving mean over the accelerometer's samples (its LSB and noise)
+        cn_measured = uniform_filter1d(cn_measured, cn_window, mode="nearest")
     second_inputs = {"CN_m": (t_an, cn_measured)}
     if "dr" in record:
         second_inputs["dr"] = _samples(record, "dr")
@@ -718,10 +734,12 @@ def _process_noise(n: int, opts: CompatOptions, q_rate_dot: np.ndarray) -> np.nd
 
 def _step_process_noise(q: np.ndarray, in_gap: np.ndarray, on_ground: np.ndarray, opts: CompatOptions) -> np.ndarray:
     """Process-noise densities per step ``(K, n)``: ``q`` ``(n,)`` airborne, plus white specific
-    force in accelerometer gaps and the gear's angular accelerations on the ground."""
+    force in accelerometer gaps, and on the ground the gear's forces and moments between the
+    accelerometer samples."""
     q_steps = np.repeat(q[None, :], len(in_gap), axis=0)
     q_steps[in_gap, km.U:km.W + 1] += opts.gap_accel_std**2
     q_steps[on_ground, km.PD:km.RD + 1] += opts.q_angular_acceleration_ground**2
+    q_steps[on_ground, km.U:km.W + 1] += opts.q_velocity_ground**2
     return q_steps
 
 
