@@ -37,6 +37,7 @@ from neurofuzzy.flight.aircraft import load_aircraft
 from neurofuzzy.flight.coefficients import extract_coefficients
 from neurofuzzy.flight.fdr import read_fdr
 from neurofuzzy.flight.simulate import simulate
+from neurofuzzy.flight.smoother import rts_smoother
 
 
 class _KinematicEKF(ExtendedKalmanFilter):
@@ -141,10 +142,11 @@ def main(argv=None) -> int:
 
         def ours():
             run = compat._forward(x0, P0, steps, accel, g, np.repeat(q[None, :], len(steps), axis=0), events, step_of_event, R, opts, {})
-            compat._smooth(run, out_idx)
+            rts_smoother(run.x_filt, run.P_filt, run.x_pred, run.P_pred, run.Phi, out_idx)
 
         def reference():
-            compat._smooth(_filterpy_run(prep, opts), out_idx)
+            run = _filterpy_run(prep, opts)
+            rts_smoother(run.x_filt, run.P_filt, run.x_pred, run.P_pred, run.Phi, out_idx)
 
         def processing():
             extract_coefficients(compat.reconstruct(record), record)

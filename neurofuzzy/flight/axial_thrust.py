@@ -10,7 +10,7 @@ The longitudinal accelerometer, recorded at 4 Hz, measures thrust and aerodynami
 and the two change differently: Cx follows the angle of attack and the elevator within a few
 thousandths (a linear model in 1, alpha, alpha^2, de and q cbar/(2V) explains 95 % of the
 JSBSim 737's Cx on the default scenario), the thrust changes smoothly (spool inertia). A linear
-Kalman filter with a Rauch-Tung-Striebel smoother (Gelb 1974, sec. 5.4) over the state
+Kalman filter with a Rauch-Tung-Striebel smoother (:mod:`neurofuzzy.flight.smoother`) over the state
 
     x = (T, dT/dt, c_1 .. c_5),   d(dT/dt)/dt = white noise,   dc_j/dt = white noise (slow)
 
@@ -37,6 +37,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from neurofuzzy.flight.smoother import rts_smoother
 
 __all__ = ["AxialThrust", "axial_regressors", "smooth_thrust", "REGRESSORS"]
 
@@ -142,8 +144,7 @@ def smooth_thrust(t, sample_times, sample_thrust, axial_force, qbar_s, regressor
     K = times.size
     x_f, P_f = np.empty((K, n)), np.empty((K, n, n))
     x_p, P_p = np.empty((K, n)), np.empty((K, n, n))
-    F_all = np.empty((K, n, n))
-    F = np.eye(n)
+    transitions = np.empty((K - 1, n, n))  # row k: step k -> k + 1
     h_sample = np.zeros(n)
     h_sample[0] = 1.0
     for k in range(K):
@@ -159,7 +160,7 @@ def smooth_thrust(t, sample_times, sample_thrust, axial_force, qbar_s, regressor
             P[1, 1] += q_t * dt
             P[2:, 2:].flat[:: m + 1] += q_c * dt
             x = F @ x
-        F_all[k] = F
+            transitions[k - 1] = F
         x_p[k], P_p[k] = x, P
         if kind[k] == 0:
             h, z, r = h_sample, Ts[index[k]], r_sample
@@ -177,16 +178,8 @@ def smooth_thrust(t, sample_times, sample_thrust, axial_force, qbar_s, regressor
             P = 0.5 * (P + P.T)
         x_f[k], P_f[k] = x, P
 
-    # Rauch-Tung-Striebel smoother
-    xs, Ps = x_f[-1].copy(), P_f[-1].copy()
-    T_s, var_s = np.empty(K), np.empty(K)
-    T_s[-1], var_s[-1] = xs[0], Ps[0, 0]
-    for k in range(K - 2, -1, -1):
-        C = np.linalg.solve(P_p[k + 1], F_all[k + 1] @ P_f[k]).T  # P_f F^T P_p^-1
-        xs = x_f[k] + C @ (xs - x_p[k + 1])
-        Ps = P_f[k] + C @ (Ps - P_p[k + 1]) @ C.T
-        T_s[k], var_s[k] = xs[0], Ps[0, 0]
-    rows = kind == 1
+    rows = np.flatnonzero(kind == 1)
+    x_s, P_rows = rts_smoother(x_f, P_f, x_p, P_p, transitions, rows)
     out_T, out_var = np.empty(n_rows), np.empty(n_rows)
-    out_T[index[rows]], out_var[index[rows]] = T_s[rows], var_s[rows]
+    out_T[index[rows]], out_var[index[rows]] = x_s[rows, 0], P_rows[:, 0, 0]
     return out_T, np.sqrt(np.maximum(out_var, 0.0))

@@ -123,6 +123,7 @@ from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import G0, density, isa_pressure, isa_temperature, speed_of_sound
 from neurofuzzy.flight.frames import runway_components, wind_from_direction
 from neurofuzzy.flight.resample import resample, uniform_grid
+from neurofuzzy.flight.smoother import rts_smoother
 from neurofuzzy.flight.trajectory import gps_positions, trajectory_vs_gps
 from neurofuzzy.flight.units import KNOT
 
@@ -777,17 +778,17 @@ def _moment_inputs(chans: dict, steps: np.ndarray, on_ground: np.ndarray) -> dic
 
 
 def _add_moment_increments(x0: np.ndarray, x1: np.ndarray, Phi: np.ndarray, inputs: dict, k: int) -> np.ndarray:
-    """The state at step ``k`` with the relations' change of the angular accelerations over the
-    step added, ``rate_dot += Q_k (theta . phi_k) - Q_k-1 (theta . phi_k-1)``, so that the random
-    walk is on what the relations leave unexplained (module docstring, "Moment relation"); ``Phi``
-    ``(n, n)`` gets the gradient of that change (in place)."""
-    x1 = x1.copy()
-    lateral = any(name != "moment_m" for name in inputs)
+    """The predicted state ``x1`` at step ``k`` (from ``x0`` at step k - 1) with the relations'
+    change of the angular accelerations over the step added, ``rate_dot += Q_k (theta . phi_k) -
+    Q_k-1 (theta . phi_k-1)``, so that the random walk is on what the relations leave unexplained
+    (module docstring, "Moment relation"); ``x1`` and ``Phi`` ``(n, n)``, which gets the gradient
+    of that change, are updated in place."""
+    active = [name for name, aux in inputs.items() if not (np.isnan(aux[k - 1, 0]) or np.isnan(aux[k, 0]))]
+    lateral = any(name != "moment_m" for name in active)
     beta0 = km.air_data(x0)[0][2] if lateral else None
     beta1 = km.air_data(x1)[0][2] if lateral else None
-    for name, aux in inputs.items():
-        if np.isnan(aux[k - 1, 0]) or np.isnan(aux[k, 0]):
-            continue
+    for name in active:
+        aux = inputs[name]
         m0, g0 = km.moment_model(name, x0, aux[k - 1], beta0)
         m1, g1 = km.moment_model(name, x1, aux[k], beta1)
         rate = km.MOMENT_RATE[name]  # g0, g1 are zero at the rate_dot states
@@ -862,30 +863,6 @@ def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R
             )
         x_filt[k], P_filt[k] = x, P
     return _FilterRun(x_filt, P_filt, x_pred, P_pred, Phis, nis, outliers)
-
-
-def _smooth(run: _FilterRun, keep: np.ndarray):
-    """Rauch-Tung-Striebel smoother (Gelb 1974, sec. 5.4; notes/compat-and-windshear.md).
-
-    Returns smoothed states ``(K, n)`` and the smoothed covariances at the steps ``keep`` ``(M, n, n)``.
-    """
-    K = run.x_filt.shape[0]
-    x_s = run.x_filt.copy()
-    P_keep = np.empty((len(keep), *run.P_filt.shape[1:]))
-    slot = {int(k): i for i, k in enumerate(keep)}
-    P = run.P_filt[-1]
-    if K - 1 in slot:
-        P_keep[slot[K - 1]] = P
-    for k in range(K - 2, -1, -1):
-        # C_k = P_k|k Phi_k^T P_k+1|k^-1   (computed as C^T = P_k+1|k^-1 Phi_k P_k|k)
-        Ct = np.linalg.solve(run.P_pred[k + 1], run.Phi[k] @ run.P_filt[k])
-        # x_k|N = x_k|k + C_k (x_k+1|N - x_k+1|k)
-        x_s[k] = run.x_filt[k] + Ct.T @ (x_s[k + 1] - run.x_pred[k + 1])
-        # P_k|N = P_k|k + C_k (P_k+1|N - P_k+1|k) C_k^T
-        P = run.P_filt[k] + Ct.T @ (P - run.P_pred[k + 1]) @ Ct
-        if k in slot:
-            P_keep[slot[k]] = P
-    return x_s, P_keep
 
 
 def _check_divergence(run: _FilterRun, names: list[str], opts: CompatOptions) -> dict[str, float]:
@@ -1035,7 +1012,7 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
             FilterWarning, stacklevel=2,
         )
     if opts.smoother:
-        x_all, P_out = _smooth(run, out_idx)
+        x_all, P_out = rts_smoother(run.x_filt, run.P_filt, run.x_pred, run.P_pred, run.Phi, out_idx)
         x_out = x_all[out_idx]
     else:
         x_out, P_out = run.x_filt[out_idx], run.P_filt[out_idx]
