@@ -36,10 +36,10 @@ with a DataWarning that gives the span; a gap inside the record stays as rows wi
 Accuracy and what limits it (bench/compat_accuracy.py, R^2 of the airborne rows against the
 JSBSim truth; crosswind / microburst scenarios, default options of the compatibility check):
 - Cx 0.967 / 0.983, Cl 0.993 / 0.954, Cm 0.956 / 0.898, Cn 0.985 / 0.893 (Cy 0.99 / 0.88, CN
-  0.98 / 0.99) with the state at 8 Hz, the normal-force relation, the three moment relations and the
-  axial-force thrust (the defaults for the 737). On the calm scenario the lateral truth is nearly constant and its R^2
-  means nothing; Cm there is 0.72 (a pitching moment that hardly varies, against the smoother's
-  noise). On held-out turbulence seeds (``bench/compat_accuracy.py --seed 5``) Cm is 0.940 /
+  0.98 / 0.99) with the state at 8 Hz, the normal-force relation, the three moment relations
+  and the axial-force thrust (the defaults for the 737). On the calm scenario the lateral truth
+  is nearly constant and its R^2 means nothing; Cm there is 0.72 (a pitching moment that
+  hardly varies, against the smoother's noise). On held-out turbulence seeds (``bench/compat_accuracy.py --seed 5``) Cm is 0.940 /
   0.923 and Cx 0.942 / 0.991: the crosswind's Cm and Cx fall just short of 0.95 there.
 - The moments are limited by the angular accelerations (R^2 p_dot 0.98 / 0.91, q_dot 0.96 /
   0.88, r_dot 0.96 / 0.81): no rate gyro is recorded, so they come from the 4-Hz pitch and roll

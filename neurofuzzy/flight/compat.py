@@ -89,18 +89,18 @@ coupled regressor reached Cm 0.94 / 0.86 / 0.56 but moved W_z to 0.72 / 0.99 / 1
 pitching moment of flaps, thrust and flare that m_0 does not follow went into alpha); with alpha
 as a zero-gradient input, Cm 0.934 / 0.855 / 0.53. Adding alpha beside CN_m, alpha_dot (from
 the differenced a_N) or the thrust's pitching moment (from the interpolated N2) changed Cm by
-less than 0.01: not kept. (These figures predate the increments and the noise levels above:
-with them and the 3-sample mean of CN_m (``moment_cn_window``), crosswind / microburst / calm,
-Cm 0.956 / 0.898 / 0.72, Cn 0.985 / 0.893, Cl 0.993 / 0.954.) The coefficients derived from these accelerations carry the linear structure only as
-far as the data do not contradict it (the pseudo-measurement noise). Regressed on the true beta,
-r b/(2V), rudder and aileron, the processed Cn of the crosswind scenario gives Cnb 0.273, Cndr
--0.194, Cnr -0.397 against 0.275, -0.200, -0.356 from the truth's Cn on the same regressors
-(0.230, -0.165 before the wider random walk and the increments); the processed Cm on the true
-alpha, q cbar/(2V) and elevator gives Cma -1.11, Cmde -0.93 against -1.22, -1.00 (-1.07, -0.89
-before): the pitch relation restores most of the fast content, not all of it. The A330 climb
-(737 inertia with the A330's geometry; the gains absorb the scale), without -> with the three
-relations: wind speed 2.20 -> 2.47 kt, direction 3.19 -> 3.50 deg RMS against the recorded wind,
-biases within 0.0002 g of each other.
+less than 0.01: not kept. (These figures predate the increments and the noise levels above: with
+them and the 3-sample mean of CN_m (``moment_cn_window``), crosswind / microburst / calm, Cm
+0.956 / 0.898 / 0.72, Cn 0.985 / 0.893, Cl 0.993 / 0.954.) The coefficients derived from these
+accelerations carry the linear structure only as far as the data do not contradict it (the
+pseudo-measurement noise). Regressed on the true beta, r b/(2V), rudder and aileron, the
+processed Cn of the crosswind scenario gives Cnb 0.273, Cndr -0.194, Cnr -0.397 against 0.275,
+-0.200, -0.356 from the truth's Cn on the same regressors (0.230, -0.165 before the wider random
+walk and the increments); the processed Cm on the true alpha, q cbar/(2V) and elevator gives Cma
+-1.11, Cmde -0.93 against -1.22, -1.00 (-1.07, -0.89 before): the pitch relation restores most
+of the fast content, not all of it. The A330 climb (737 inertia with the A330's geometry; the
+gains absorb the scale), without -> with the three relations: wind speed 2.20 -> 2.47 kt,
+direction 3.19 -> 3.50 deg RMS against the recorded wind, biases within 0.0002 g of each other.
 
 Recorded wind. ``wind_speed``/``wind_from`` (computed by the air-data computer assuming zero
 sideslip) are never fed to the filter unless ``recorded_wind=True``; :func:`wind_table` compares
