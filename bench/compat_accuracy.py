@@ -40,8 +40,8 @@ from neurofuzzy.errors import NeurofuzzyWarning
 from neurofuzzy.flight.coefficients import coefficient_r2, extract_coefficients
 from neurofuzzy.flight.compat import reconstruct
 from neurofuzzy.flight.fdr import read_fdr
-from neurofuzzy.flight.recorder import RecorderConfig
-from neurofuzzy.flight.simulate import load_scenario, simulate
+from neurofuzzy.simulation.recorder import RecorderConfig
+from neurofuzzy.simulation.simulate import load_scenario, simulate
 
 KT = 1852.0 / 3600.0
 DEG = math.pi / 180.0

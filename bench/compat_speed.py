@@ -36,7 +36,7 @@ from neurofuzzy.flight import kinematics as km
 from neurofuzzy.flight.aircraft import load_aircraft
 from neurofuzzy.flight.coefficients import extract_coefficients
 from neurofuzzy.flight.fdr import read_fdr
-from neurofuzzy.flight.simulate import simulate
+from neurofuzzy.simulation.simulate import simulate
 from neurofuzzy.flight.smoother import rts_smoother
 
 

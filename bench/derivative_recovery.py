@@ -97,7 +97,7 @@ def derivative_table(run_dir: Path) -> pd.DataFrame:
 def _microburst() -> dict:
     from neurofuzzy.analysis.windshear import WindshearConfig, exceedances, hazard_table
     from neurofuzzy.commands.process import process_fdr
-    from neurofuzzy.flight.simulate import simulate
+    from neurofuzzy.simulation.simulate import simulate
 
     fdr, truth = simulate(CONFIG_DIR / "scenarios" / "microburst_approach.yaml")
     state = process_fdr(fdr).state

@@ -6,10 +6,10 @@
 Stages, each timed in wall and CPU seconds (on a shared machine wall time also measures the
 neighbours; CPU time mostly this process):
 
-- ``simulation``: :func:`neurofuzzy.flight.simulate.fly` with the derivative sampling off
+- ``simulation``: :func:`neurofuzzy.simulation.simulate.fly` with the derivative sampling off
   (trim, pilot, wind field, 120-Hz JSBSim steps, truth table);
 - ``true derivatives``: the virtual wind tunnel at the scenario's sampled instants;
-- ``recorder``: :func:`neurofuzzy.flight.record` on the truth table;
+- ``recorder``: :func:`neurofuzzy.simulation.record` on the truth table;
 - ``CSV writing``: fdr.csv, truth.csv, derivatives.csv, meta.json into a temporary folder.
 
 Peer measured in the same run: ``bare JSBSim`` steps the same aircraft for the same number of
@@ -26,9 +26,9 @@ import time
 from pathlib import Path
 
 from neurofuzzy.commands.simulate import write_simulation
-from neurofuzzy.flight.jsbsim_root import open_fdm
-from neurofuzzy.flight.recorder import RecorderConfig, record
-from neurofuzzy.flight.simulate import sample_derivatives, fly, load_scenario
+from neurofuzzy.simulation.jsbsim_root import open_fdm
+from neurofuzzy.simulation.recorder import RecorderConfig, record
+from neurofuzzy.simulation.simulate import sample_derivatives, fly, load_scenario
 from neurofuzzy.flight.aircraft import load_aircraft
 
 

@@ -3,46 +3,56 @@
 Fuzzy-logic models (FLM) and feed-forward neural nets (FFNN) of the six aerodynamic
 coefficients, from flight data reconstructed by an extended Kalman filter and smoother.
 See ``README.md`` and ``docs/interfaces.md``.
+
+Layout (the data flow): :mod:`neurofuzzy.flight` processes recorded data (FDR files, the
+compatibility check, coefficients); the models (:class:`FuzzyLogicModel`, :class:`FFNN`,
+:class:`StructureSearch`, ...) live at the top level; :mod:`neurofuzzy.trainer` runs one
+config-driven training; :mod:`neurofuzzy.analysis` takes the models apart (section VI);
+:mod:`neurofuzzy.pipeline` chains the stages; :mod:`neurofuzzy.simulation` makes FDR files
+with JSBSim. Every name here loads on first use, so ``import neurofuzzy`` costs no torch,
+JSBSim or matplotlib import until one is needed.
 """
+
+from __future__ import annotations
+
+import importlib
 
 from neurofuzzy import errors
 
-# --- core (issue 2) ---
-from neurofuzzy.dataset import FlightDataset
-from neurofuzzy.export import LoadedModel, load_model, save_model
-from neurofuzzy.ffnn import FFNN
-from neurofuzzy.flm import FuzzyLogicModel
-from neurofuzzy.hybrid import fit_hybrid
-from neurofuzzy.least_squares import fit_least_squares
-from neurofuzzy.membership import TriangularPartition
-from neurofuzzy.metrics import mse, r2_score, sse
-from neurofuzzy.structure import StructureResult, StructureSearch
-from neurofuzzy.training import FitResult, fit_iterative
+#: Public name -> the module that defines it (a subpackage where the name is the module itself).
+_PUBLIC: dict[str, str] = {
+    "sse": "neurofuzzy.metrics",
+    "mse": "neurofuzzy.metrics",
+    "r2_score": "neurofuzzy.metrics",
+    "TriangularPartition": "neurofuzzy.membership",
+    "FuzzyLogicModel": "neurofuzzy.flm",
+    "StructureSearch": "neurofuzzy.structure",
+    "StructureResult": "neurofuzzy.structure",
+    "fit_least_squares": "neurofuzzy.least_squares",
+    "fit_hybrid": "neurofuzzy.hybrid",
+    "FlightDataset": "neurofuzzy.dataset",
+    "fit_iterative": "neurofuzzy.training",
+    "FitResult": "neurofuzzy.training",
+    "FFNN": "neurofuzzy.ffnn",
+    "save_model": "neurofuzzy.export",
+    "load_model": "neurofuzzy.export",
+    "LoadedModel": "neurofuzzy.export",
+}
+_SUBPACKAGES = ("flight", "simulation", "analysis", "trainer", "pipeline")
 
-# --- flight data (issues 3-4) ---
-from neurofuzzy import flight
+__all__ = ["errors", *_PUBLIC, *_SUBPACKAGES]
 
-# --- analysis (issue 5) ---
-from neurofuzzy import analysis
 
-__all__ = [
-    "errors",
-    "flight",
-    "sse",
-    "mse",
-    "r2_score",
-    "TriangularPartition",
-    "FuzzyLogicModel",
-    "StructureSearch",
-    "StructureResult",
-    "fit_least_squares",
-    "fit_hybrid",
-    "FlightDataset",
-    "fit_iterative",
-    "FitResult",
-    "FFNN",
-    "save_model",
-    "load_model",
-    "LoadedModel",
-    "analysis",
-]
+def __getattr__(name: str):
+    if name in _SUBPACKAGES:
+        module = importlib.import_module(f"neurofuzzy.{name}")
+    elif name in _PUBLIC:
+        module = getattr(importlib.import_module(_PUBLIC[name]), name)
+    else:
+        raise AttributeError(f"module 'neurofuzzy' has no attribute {name!r}")
+    globals()[name] = module
+    return module
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -401,7 +401,7 @@ def test_default_scenario_coefficient_accuracy():
     """
     from neurofuzzy.flight.compat import reconstruct
     from neurofuzzy.flight.fdr import read_fdr
-    from neurofuzzy.flight.simulate import simulate
+    from neurofuzzy.simulation.simulate import simulate
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

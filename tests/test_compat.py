@@ -602,8 +602,8 @@ def test_jsbsim_default_scenario_meets_the_accuracy_targets():
     prior) reads alpha, hence W_z, between the 1-Hz vane samples from the 8-Hz a_N."""
     from neurofuzzy._paths import CONFIG_DIR
     from neurofuzzy.flight.fdr import read_fdr
-    from neurofuzzy.flight.recorder import RecorderConfig
-    from neurofuzzy.flight.simulate import load_scenario, simulate
+    from neurofuzzy.simulation.recorder import RecorderConfig
+    from neurofuzzy.simulation.simulate import load_scenario, simulate
 
     scenario = load_scenario(CONFIG_DIR / "scenarios" / "crosswind_landing.yaml")
     fdr_table, truth = simulate(scenario)

@@ -8,7 +8,8 @@ import pandas as pd
 import pytest
 
 from neurofuzzy.errors import DataWarning
-from neurofuzzy.flight import read_fdr, record, write_fdr
+from neurofuzzy.flight import read_fdr, write_fdr
+from neurofuzzy.simulation import record
 from neurofuzzy.flight.fdr import (
     MANDATORY_CHANNELS,
     OPTIONAL_CHANNELS,

@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from neurofuzzy.flight.autothrottle import Autothrottle, AutothrottleConfig
-from neurofuzzy.flight.excitation import Excitation, excitation_shape
-from neurofuzzy.flight.pilot import Controls, Pilot, PilotConfig, PilotInput
+from neurofuzzy.simulation.autothrottle import Autothrottle, AutothrottleConfig
+from neurofuzzy.simulation.excitation import Excitation, excitation_shape
+from neurofuzzy.simulation.pilot import Controls, Pilot, PilotConfig, PilotInput
 
 FT = 0.3048
 HEADING = math.radians(53.0)

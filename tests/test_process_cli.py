@@ -12,7 +12,7 @@ from neurofuzzy.commands import process
 from neurofuzzy.flight.coefficients import PROCESSED_COLUMNS, coefficient_r2
 from neurofuzzy.flight.compat import STATE_COLUMNS
 from neurofuzzy.flight.fdr import write_fdr
-from neurofuzzy.flight.simulate import simulate
+from neurofuzzy.simulation.simulate import simulate
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -11,7 +11,7 @@ from neurofuzzy.flight import units
 from neurofuzzy.flight.atmosphere import cas_from_tas, isa_temperature
 from neurofuzzy.flight.fdr import load_mapping, read_fdr
 from neurofuzzy.flight.frames import body_to_ned, runway_components
-from neurofuzzy.flight.recorder import TRUTH_COLUMNS, RecorderConfig, record
+from neurofuzzy.simulation.recorder import TRUTH_COLUMNS, RecorderConfig, record
 
 RUNWAY = math.radians(53.0)
 WIND_FROM = math.radians(8.0)
@@ -313,7 +313,8 @@ def test_discrete_channel_takes_no_errors():
 def test_default_scenario_recording_reads_clean_with_its_biases(tmp_path):
     import warnings
 
-    from neurofuzzy.flight import simulate, write_fdr
+    from neurofuzzy.flight import write_fdr
+    from neurofuzzy.simulation import simulate
     from neurofuzzy.flight.frames import wind_from_direction
 
     fdr, truth = simulate("crosswind_landing")

@@ -10,8 +10,8 @@ import pandas as pd
 import pytest
 
 from neurofuzzy.analysis.windshear import f_factor, f_factor_average
-from neurofuzzy.flight.simulate import SCENARIO_DIR, fly, landing_summary, load_scenario, simulate
-from neurofuzzy.flight.wind_tunnel import DERIVATIVES, true_coefficients
+from neurofuzzy.simulation.simulate import SCENARIO_DIR, fly, landing_summary, load_scenario, simulate
+from neurofuzzy.simulation.wind_tunnel import DERIVATIVES, true_coefficients
 
 FT = 0.3048
 TRUTH_COLUMNS = [
@@ -239,7 +239,7 @@ def test_default_scenario_follows_table_2_in_shape():
 def test_project_aircraft_has_no_sockets_and_two_instances_run_at_once():
     import xml.etree.ElementTree as ET
 
-    from neurofuzzy.flight.jsbsim_root import ROOT, open_fdm
+    from neurofuzzy.simulation.jsbsim_root import ROOT, open_fdm
 
     root = ET.parse(ROOT / "aircraft" / "737" / "737.xml").getroot()
     assert root.findall("input") == [] and root.findall("output") == []

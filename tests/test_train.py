@@ -16,8 +16,8 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 from neurofuzzy.errors import EnvelopeWarning
 from neurofuzzy.export import load_model
 from train.__main__ import main
-from train.config import ConfigError, RunConfig, config_to_dict, load_config
-from train.runner import run
+from neurofuzzy.trainer.config import ConfigError, RunConfig, config_to_dict, load_config
+from neurofuzzy.trainer.runner import run
 
 from conftest import MACKEY_GLASS, REPO_ROOT
 

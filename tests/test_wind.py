@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from neurofuzzy.flight.frames import runway_components, wind_from_direction, wrap_angle
-from neurofuzzy.flight.wind import (
+from neurofuzzy.simulation.wind import (
     GustConfig,
     MicroburstConfig,
     SchedulePoint,

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from neurofuzzy.flight.wind_tunnel import DERIVATIVES, true_coefficients, true_derivatives
+from neurofuzzy.simulation.wind_tunnel import DERIVATIVES, true_coefficients, true_derivatives
 
 # notes/jsbsim-737.md: 140 KCAS, flaps 30, gear down, alpha 5.3 deg, M 0.217 (1500 ft)
 NOTES = {"CLa": 4.35, "Cma": -1.50, "Cmde": -1.14, "Cmq": -27.0, "CYb": -1.19, "Clb": -0.152,

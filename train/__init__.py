@@ -1,10 +1,10 @@
-"""Config-driven training runs: ``python -m train CONFIG`` or ``train.run(config)``.
+"""``python -m train CONFIG``: the command line of a config-driven training run.
 
-See ``train.config`` for the schema, ``train.runner`` for what a run writes, and
-``train.tensorboard`` for the events.
+The run itself is the library's (:mod:`neurofuzzy.trainer`); this package is its console:
+argument parsing, the progress bar, the summary and the exit status. ``train.run`` is
+:func:`neurofuzzy.trainer.run`.
 """
 
-from train.config import ConfigError, ConfigTypeError, RunConfig, load_config
-from train.runner import RunResult, build_dataset, run
+from neurofuzzy.trainer import ConfigError, ConfigTypeError, RunConfig, RunResult, build_dataset, load_config, run
 
 __all__ = ["run", "RunResult", "build_dataset", "RunConfig", "load_config", "ConfigError", "ConfigTypeError"]

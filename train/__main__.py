@@ -1,7 +1,7 @@
 """``python -m train CONFIG [--set KEY.SUB=VALUE ...]`` or ``python -m train --resume RUN_DIR``.
 
 Trains what the YAML config says and writes ``<output.runs_dir>/<name>/`` (see
-``train.runner``). ``--set`` values are read as YAML scalars and checked like the file
+``neurofuzzy.trainer.runner``). ``--set`` values are read as YAML scalars and checked like the file
 (``--set fit.lr=1e-3 --set model.kind=ffnn``). Relative data paths resolve against the current
 working directory. ``--resume RUN_DIR`` continues the interrupted iterative fit of that run
 from its ``checkpoint.pt``, with the run's own ``config.yaml``.
@@ -15,8 +15,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from train.config import ConfigError
-from train.runner import run
+from neurofuzzy.trainer.config import ConfigError
+from neurofuzzy.trainer.runner import run
 
 
 def _summary(result) -> str:

@@ -533,7 +533,7 @@ def set_point_truth(conditions: pd.DataFrame, true: pd.DataFrame) -> pd.DataFram
     """True derivatives at the set points in the long form :func:`set_point_table` takes.
 
     ``conditions`` from :func:`set_point_conditions`; ``true`` has one row per condition row (same
-    order, e.g. from :func:`neurofuzzy.flight.true_derivatives` on those conditions) and one column
+    order, e.g. from :func:`neurofuzzy.simulation.true_derivatives` on those conditions) and one column
     per derivative name of :data:`DERIVATIVES`. Each derivative is kept on the sweep where
     :func:`set_point_table` evaluates it (alpha sweep for Cx, CN, Cm). Returns a DataFrame with
     ``derivative``, ``condition``, ``truth``.

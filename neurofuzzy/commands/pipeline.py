@@ -26,7 +26,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-import train  # the config-driven runner, the sibling package of the library
+from neurofuzzy import trainer
 
 from neurofuzzy._paths import CONFIG_DIR, new_run_dir
 from neurofuzzy.analysis import figures
@@ -40,8 +40,8 @@ from neurofuzzy.commands.process import process_fdr
 from neurofuzzy.commands.simulate import write_simulation
 from neurofuzzy.export import load_model
 from neurofuzzy.flight import load_aircraft
-from neurofuzzy.flight.simulate import load_scenario, simulate
-from neurofuzzy.flight.wind_tunnel import true_derivatives
+from neurofuzzy.simulation.simulate import load_scenario, simulate
+from neurofuzzy.simulation.wind_tunnel import true_derivatives
 
 DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "crosswind_landing.yaml"
 MODEL_CONFIGS = CONFIG_DIR / "coefficients"
@@ -115,7 +115,7 @@ def _train_models(configs: list[dict], processed: pd.DataFrame, models_dir: Path
                   "output": {**config.get("output", {}), "runs_dir": str(models_dir)}}
         kind = config.get("model", {}).get("kind", "flm")
         target = config["data"]["target"]
-        result = train.run(config)
+        result = trainer.run(config)
         metrics = result.metrics
         label = LABELS[kind]
         runs.setdefault(label, {})[target] = result
@@ -138,7 +138,7 @@ def _ensembles(runs: dict[str, dict[str, object]], processed: pd.DataFrame, flm_
         for target, result in by_target.items():
             loaded = load_model(result.run_dir / "model.pt")
             cfg = result.config
-            dataset = train.build_dataset(result.config, processed)  # the run's own training rows
+            dataset = trainer.build_dataset(result.config, processed)  # the run's own training rows
             x, y = dataset.train_tensors()
             if label == "FLM":
                 ensemble = bootstrap_flm(loaded, x, y, n_members=flm_members, ridge=cfg.fit.ridge)

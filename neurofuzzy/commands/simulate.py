@@ -17,7 +17,7 @@ import pandas as pd
 
 from neurofuzzy.commands import COMMANDS
 from neurofuzzy.flight.fdr import write_fdr
-from neurofuzzy.flight.simulate import SCENARIO_DIR, Scenario, landing_summary, load_scenario, simulate
+from neurofuzzy.simulation.simulate import SCENARIO_DIR, Scenario, landing_summary, load_scenario, simulate
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

@@ -1,12 +1,11 @@
-"""Flight data: JSBSim scenarios, recorder emulation, FDR files, compatibility check, coefficients."""
+"""Processing of recorded flight data: FDR files, compatibility check, coefficients.
 
-# --- FDR files and recorder emulation (issue 3) ---
+The simulator that makes FDR files (JSBSim, pilot, wind fields, recorder emulation, the
+wind-tunnel truth) is :mod:`neurofuzzy.simulation`; nothing here imports it.
+"""
+
+# --- FDR files ---
 from neurofuzzy.flight.fdr import Channel, FDRRecord, read_fdr, write_fdr
-from neurofuzzy.flight.recorder import RecorderConfig, record
-
-# --- JSBSim simulation and true derivatives (issue 3) ---
-from neurofuzzy.flight.simulate import load_scenario, simulate
-from neurofuzzy.flight.wind_tunnel import true_derivatives
 
 # --- aircraft, thrust, coefficients, reduced frequencies (issue 4) ---
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
@@ -20,17 +19,11 @@ from neurofuzzy.flight.resample import resample
 from neurofuzzy.flight.trajectory import trajectory_vs_gps
 
 __all__: list[str] = [
-    # --- FDR files and recorder emulation (issue 3) ---
+    # --- FDR files ---
     "read_fdr",
     "write_fdr",
     "FDRRecord",
     "Channel",
-    "record",
-    "RecorderConfig",
-    # --- JSBSim simulation and true derivatives (issue 3) ---
-    "simulate",
-    "load_scenario",
-    "true_derivatives",
     # --- aircraft, thrust, coefficients, reduced frequencies (issue 4) ---
     "Aircraft",
     "load_aircraft",

@@ -621,7 +621,7 @@ def coefficient_r2(processed: pd.DataFrame, truth: pd.DataFrame, *, airborne_onl
     record and would otherwise be scored as estimation error.
 
     Args: ``processed`` ``(N, ...)`` from :func:`extract_coefficients`; ``truth`` ``(M, ...)``
-    from :func:`neurofuzzy.flight.simulate` (columns ``t`` and the coefficients).
+    from :func:`neurofuzzy.simulation.simulate` (columns ``t`` and the coefficients).
     Returns: dict coefficient -> R^2, plus ``"n_rows"`` (rows scored).
     """
     missing = [c for c in ("t", *columns) if c not in truth.columns or c not in processed.columns]

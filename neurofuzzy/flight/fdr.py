@@ -610,7 +610,7 @@ def read_fdr(
 
     Args:
         path_or_frame: a CSV path, or a DataFrame in file layout (e.g. the output of
-            :func:`neurofuzzy.flight.record`; its ``attrs`` become the meta).
+            :func:`neurofuzzy.simulation.record`; its ``attrs`` become the meta).
         mapping: a built-in mapping name (``"neurofuzzy"``, ``"a330"``), a YAML path, a dict or an
             :class:`FDRMapping`; ``None`` detects the project's own format.
         validation: checks to apply (default :class:`ValidationConfig()`).
@@ -708,7 +708,7 @@ def _json_meta(attrs: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def write_fdr(fdr_table: pd.DataFrame, path: str | Path) -> Path:
-    """Write an FDR table in file layout (e.g. from :func:`neurofuzzy.flight.record`) as CSV.
+    """Write an FDR table in file layout (e.g. from :func:`neurofuzzy.simulation.record`) as CSV.
 
     The first line is ``# neurofuzzy-fdr {json}`` with ``fdr_table.attrs`` (runway heading,
     touchdown time, scenario, recorder config, ...), then the header and rows; missing samples are

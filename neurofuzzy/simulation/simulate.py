@@ -1,9 +1,9 @@
 """JSBSim landing in a scripted wind -> (FDR table, truth table).
 
 A scenario (``configs/scenarios/*.yaml``, parsed by :func:`load_scenario` into typed
-dataclasses) sets the runway, the approach, the wind field (:mod:`neurofuzzy.flight.wind`), the
-pilot (:mod:`neurofuzzy.flight.pilot`), the sampling of the true derivatives
-(:mod:`neurofuzzy.flight.wind_tunnel`) and the recorder (an opaque mapping handed to
+dataclasses) sets the runway, the approach, the wind field (:mod:`neurofuzzy.simulation.wind`), the
+pilot (:mod:`neurofuzzy.simulation.pilot`), the sampling of the true derivatives
+(:mod:`neurofuzzy.simulation.wind_tunnel`) and the recorder (an opaque mapping handed to
 ``RecorderConfig.from_dict``). Files use feet, knots and degrees in keys that say so; inside,
 SI and radians.
 
@@ -37,12 +37,12 @@ from neurofuzzy._paths import CONFIG_DIR
 from neurofuzzy.config import ConfigError, from_mapping
 from neurofuzzy.flight.aircraft import load_aircraft
 from neurofuzzy.flight.frames import ned_to_body, runway_components
-from neurofuzzy.flight.jsbsim_root import flap_angle, flap_norm, open_fdm, surface_gearing
-from neurofuzzy.flight.pilot import Controls, Pilot, PilotConfig, PilotInput
-from neurofuzzy.flight.recorder import RecorderConfig, record
+from neurofuzzy.simulation.jsbsim_root import flap_angle, flap_norm, open_fdm, surface_gearing
+from neurofuzzy.simulation.pilot import Controls, Pilot, PilotConfig, PilotInput
+from neurofuzzy.simulation.recorder import RecorderConfig, record
 from neurofuzzy.flight.units import KNOT
-from neurofuzzy.flight.wind import WindConfig, WindField
-from neurofuzzy.flight.wind_tunnel import true_derivatives
+from neurofuzzy.simulation.wind import WindConfig, WindField
+from neurofuzzy.simulation.wind_tunnel import true_derivatives
 
 __all__ = [
     "simulate",
@@ -476,7 +476,7 @@ def _truth_table(s: np.ndarray, a: np.ndarray, frame: _RunwayFrame, aircraft) ->
 
 
 def sample_derivatives(truth: pd.DataFrame, scenario: Scenario, aircraft=None) -> pd.DataFrame:
-    """True derivatives (:func:`~neurofuzzy.flight.wind_tunnel.true_derivatives`) at the truth
+    """True derivatives (:func:`~neurofuzzy.simulation.wind_tunnel.true_derivatives`) at the truth
     rows every ``scenario.derivatives.interval_s`` of airborne flight (before touchdown).
 
     Returns a DataFrame ``(B, 6 + n_derivatives)`` (column ``t`` first); empty (column ``t``
@@ -501,7 +501,7 @@ def simulate(scenario: Scenario | str | Path | dict) -> tuple[pd.DataFrame, pd.D
     """Fly ``scenario`` and emulate its flight data recorder.
 
     Returns ``(fdr_table, truth_table)``: the FDR table in the FDR-file layout
-    (``neurofuzzy.flight.recorder.record``, configured by the scenario's ``recorder:`` section,
+    (``neurofuzzy.simulation.recorder.record``, configured by the scenario's ``recorder:`` section,
     whose ``seed`` sets the recorder noise) and the truth table of :func:`fly`.
     """
     scenario = load_scenario(scenario)

@@ -26,7 +26,7 @@ import pandas as pd
 
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import isa_temperature, speed_of_sound
-from neurofuzzy.flight.jsbsim_root import SURFACE_POSITIONS, flap_norm, open_fdm, surface_gearing
+from neurofuzzy.simulation.jsbsim_root import SURFACE_POSITIONS, flap_norm, open_fdm, surface_gearing
 
 __all__ = [
     "true_derivatives",

@@ -11,7 +11,7 @@ Phases (heights of the main gear above the ground unless noted):
    phi_c = K_ydot (ydot_c - ydot) (PI, limited), roll loop
    da = K_phi (phi_c - phi) + K_phi,i int(phi_c - phi) - K_p p (the integral holds the
    into-wind aileron against the dihedral effect in a sideslip).
-   Airspeed: the autothrottle (:mod:`neurofuzzy.flight.autothrottle`: gust-filtered speed,
+   Airspeed: the autothrottle (:mod:`neurofuzzy.simulation.autothrottle`: gust-filtered speed,
    rate-limited thrust levers), engaged through the manual landing down to its retard.
    The 737 model's own yaw damper works on the rudder; the pilot model adds none in the approach.
 2. ``manual`` from the autopilot disconnect height (paper: 9 s before touchdown, about 70 ft): the
@@ -28,7 +28,7 @@ Phases (heights of the main gear above the ground unless noted):
    wings held level.
 
 Surface commands (every phase): the loop command plus any identification input
-(:mod:`neurofuzzy.flight.excitation`, doublets and 3-2-1-1 sequences in the coupled approach)
+(:mod:`neurofuzzy.simulation.excitation`, doublets and 3-2-1-1 sequences in the coupled approach)
 passes through a first-order command lag and a rate limit per surface,
     d(delta)/dt = clip((delta_c - delta) / tau_c, -rate_max, +rate_max),
 the bandwidth of the autopilot servos and of a pilot's hand (the human operator's effective
@@ -44,8 +44,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from neurofuzzy.flight.autothrottle import Autothrottle, AutothrottleConfig
-from neurofuzzy.flight.excitation import Excitation, excitation_shape
+from neurofuzzy.simulation.autothrottle import Autothrottle, AutothrottleConfig
+from neurofuzzy.simulation.excitation import Excitation, excitation_shape
 
 __all__ = ["Pilot", "PilotConfig", "PilotInput", "Controls", "LoopGains"]
 

@@ -9,7 +9,7 @@ when that folder exists):
 - ``model.pt``: the model via ``neurofuzzy.save_model``, with the resolved config and the
   metrics in its metadata;
 - ``checkpoint.pt``: the state of an iterative fit every ``fit.checkpoint_every`` iterations;
-- TensorBoard events (``train.tensorboard``) and ``prediction.png``.
+- TensorBoard events (``neurofuzzy.trainer.tensorboard``) and ``prediction.png``.
 
 ``run(..., resume=RUN_DIR)`` continues an interrupted iterative fit from ``checkpoint.pt``.
 """
@@ -32,8 +32,8 @@ import neurofuzzy as nf
 from neurofuzzy._paths import new_run_dir
 from neurofuzzy.export import save_model
 from neurofuzzy.structure import StructureResult, StructureSearch
-from train.config import ConfigError, RunConfig, config_to_dict, load_config
-from train.tensorboard import RunLogger, flatten_hparams, prediction_figure
+from neurofuzzy.trainer.config import ConfigError, RunConfig, config_to_dict, load_config
+from neurofuzzy.trainer.tensorboard import RunLogger, flatten_hparams, prediction_figure
 
 __all__ = ["run", "RunResult", "RunInterrupted"]
 
