@@ -7,17 +7,33 @@ by ``isinstance``. Unknown keys, missing required keys and wrong types raise
 :class:`ConfigError` / :class:`ConfigTypeError` naming the full key path
 (``fit.lr: expected float, got 'abc'``); errors raised by a dataclass's own ``__post_init__``
 come back prefixed with the section's path.
+
+Every YAML file of the project (run, pipeline, mapping, aircraft, scenario configs) is read by
+:func:`read_yaml`; ``--set KEY.SUB=VALUE`` overrides go through :func:`apply_overrides`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import re
 import types
 import typing
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, Literal, Union
 
-__all__ = ["ConfigError", "ConfigTypeError", "from_mapping"]
+import yaml
+
+__all__ = [
+    "ConfigError",
+    "ConfigTypeError",
+    "from_mapping",
+    "to_plain",
+    "read_yaml",
+    "parse_yaml",
+    "parse_override",
+    "apply_overrides",
+]
 
 
 class ConfigError(ValueError):
@@ -131,3 +147,93 @@ def from_mapping(cls, raw, where: str = ""):
     except (TypeError, ValueError) as exc:
         error = ConfigTypeError if isinstance(exc, TypeError) else ConfigError
         raise error(f"{name}: {exc}") from exc
+
+
+def to_plain(value):
+    """A config (dataclasses, paths, tuples) as plain YAML-ready data: dicts, lists, strings, numbers."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, (list, tuple)):
+        return [to_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: to_plain(v) for k, v in value.items()}
+    return value
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.1 loader that also reads ``1e-3`` (no dot) as a float, as YAML 1.2 does."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def parse_override(text: str) -> tuple[list[str], object]:
+    """``"fit.lr=0.01"`` -> ``(["fit", "lr"], 0.01)``; the value is read as a YAML scalar."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set {text!r}: expected KEY.SUB=VALUE, e.g. fit.lr=0.01")
+    if not value.strip():
+        raise ConfigError(f"--set {text!r}: no value after '='; write null to mean no value")
+    return key.split("."), parse_yaml(value, f"--set {text!r}: value {value!r}")
+
+
+def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+    """Return a copy of the raw config mapping with each ``KEY.SUB=VALUE`` of ``overrides`` set.
+
+    Sections are created where missing, so the typed check that follows names an unknown key.
+    """
+    result = _deep_copy(raw)
+    for text in overrides:
+        parts, value = parse_override(text)
+        node = result
+        for depth, part in enumerate(parts[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                where = ".".join(parts[: depth + 1])
+                raise ConfigError(f"--set {text!r}: {where} is a value ({child!r}), not a section")
+            node = child
+        node[parts[-1]] = value
+    return result
+
+
+def _deep_copy(raw):
+    if isinstance(raw, dict):
+        return {k: _deep_copy(v) for k, v in raw.items()}
+    if isinstance(raw, list):
+        return [_deep_copy(v) for v in raw]
+    return raw
+
+
+def read_yaml(path, what: str = "config file") -> dict:
+    """Read a YAML file whose top level is a mapping (every config of the project goes through here).
+
+    ``what`` names the file in errors (``"mapping"``, ``"aircraft config"``, ...).
+
+    Raises:
+        FileNotFoundError: no such file. ConfigError: not valid YAML, or not a mapping at the top.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{what} {str(path)!r} does not exist")
+    try:
+        raw = yaml.load(path.read_text(), Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{what} {str(path)!r} is not valid YAML: {exc}") from exc
+    if not isinstance(raw, dict):
+        raise ConfigTypeError(f"{what} {str(path)!r}: expected a mapping at the top, got {raw!r}")
+    return raw
+
+
+def parse_yaml(text: str, where: str):
+    """A YAML document or scalar read with the project's loader (``1e-3`` is a float)."""
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{where} is not valid YAML ({exc})") from exc

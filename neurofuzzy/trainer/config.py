@@ -14,16 +14,14 @@ seen from the repository root.
 from __future__ import annotations
 
 import dataclasses
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, Union
 
 import pandas as pd
 import torch
-import yaml
 
-from neurofuzzy.config import ConfigError, ConfigTypeError, from_mapping
+from neurofuzzy.config import ConfigError, ConfigTypeError, apply_overrides, from_mapping, parse_override, read_yaml
 
 __all__ = [
     "ConfigError",
@@ -158,17 +156,6 @@ class RunConfig:
         return self.fit.method or METHODS_BY_KIND[self.model.kind][0]
 
 
-class _Loader(yaml.SafeLoader):
-    """YAML 1.1 loader that also reads ``1e-3`` (no dot) as a float, as YAML 1.2 does."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
-
-
 def _check(config: RunConfig) -> RunConfig:
     """Cross-field rules the types alone do not express."""
     methods = METHODS_BY_KIND[config.model.kind]
@@ -215,58 +202,6 @@ def _check(config: RunConfig) -> RunConfig:
     return config
 
 
-def parse_override(text: str) -> tuple[list[str], object]:
-    """``"fit.lr=0.01"`` -> ``(["fit", "lr"], 0.01)``; the value is read as a YAML scalar."""
-    key, sep, value = text.partition("=")
-    key = key.strip()
-    if not sep or not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"--set {text!r}: expected KEY.SUB=VALUE, e.g. fit.lr=0.01")
-    try:
-        parsed = yaml.load(value, Loader=_Loader)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"--set {text!r}: value {value!r} is not valid YAML ({exc})") from exc
-    return key.split("."), parsed
-
-
-def apply_overrides(raw: dict, overrides: list[str]) -> dict:
-    """Return a copy of the raw config mapping with each ``KEY.SUB=VALUE`` of ``overrides`` set.
-
-    Sections are created where missing, so the typed check that follows names an unknown key.
-    """
-    result = _deep_copy(raw)
-    for text in overrides:
-        parts, value = parse_override(text)
-        node = result
-        for depth, part in enumerate(parts[:-1]):
-            child = node.setdefault(part, {})
-            if not isinstance(child, dict):
-                where = ".".join(parts[: depth + 1])
-                raise ConfigError(f"--set {text!r}: {where} is a value ({child!r}), not a section")
-            node = child
-        node[parts[-1]] = value
-    return result
-
-
-def _deep_copy(raw):
-    if isinstance(raw, dict):
-        return {k: _deep_copy(v) for k, v in raw.items()}
-    if isinstance(raw, list):
-        return [_deep_copy(v) for v in raw]
-    return raw
-
-
-def _read_yaml(path: Path) -> dict:
-    if not path.is_file():
-        raise FileNotFoundError(f"config file {str(path)!r} does not exist")
-    try:
-        raw = yaml.load(path.read_text(), Loader=_Loader)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"config file {str(path)!r} is not valid YAML: {exc}") from exc
-    if not isinstance(raw, dict):
-        raise ConfigTypeError(f"config file {str(path)!r}: expected a mapping at the top, got {raw!r}")
-    return raw
-
-
 def load_config(source, overrides: list[str] | None = None) -> RunConfig:
     """Resolve ``source`` (a YAML path, a mapping, or a ``RunConfig``) into a checked ``RunConfig``.
 
@@ -279,7 +214,7 @@ def load_config(source, overrides: list[str] | None = None) -> RunConfig:
         raw = source
     elif isinstance(source, (str, Path)):
         path = Path(source)
-        raw = _read_yaml(path)
+        raw = read_yaml(path, "config file")
         raw.setdefault("name", path.stem)
     else:
         raise ConfigTypeError(
