@@ -244,3 +244,20 @@ def test_windshear_config_and_input_errors():
         f_factor_average(t, np.zeros_like(t), -np.ones_like(t))
     with pytest.raises(ValueError, match=r"missing column\(s\) \['h'\]"):
         hazard_table(_state().drop(columns=["h"]))
+
+
+def test_hazard_table_from_the_path_when_the_body_velocities_are_absent():
+    """A table with the wind and the path (x_N, y_E, h) but no u, v, w: the path speed comes from
+    the path's slopes (70 m/s along a 3.5 m/s descent here), and the criteria match the body-axis
+    form to the rounding of the slopes."""
+    state = _state()
+    from_body = hazard_table(state)
+    # the same flight: 70 m/s along track heading 30 deg
+    along = np.sqrt(70.0 ** 2 - 3.5 ** 2) * state["t"]
+    path = state.drop(columns=["u", "v", "w"]).assign(x_N=along * np.cos(0.5236), y_E=along * np.sin(0.5236))
+    from_path = hazard_table(path)
+    np.testing.assert_allclose(from_path["F_bar"], from_body["F_bar"], rtol=1e-6, atol=1e-12, equal_nan=True)
+    np.testing.assert_allclose(from_path["horizontal_shear"], from_body["horizontal_shear"], rtol=1e-6, atol=1e-12,
+                               equal_nan=True)
+    with pytest.raises(ValueError, match="needs the body velocities u, v, w or the path x_N, y_E"):
+        hazard_table(path.drop(columns=["y_E"]))

@@ -40,10 +40,11 @@ from neurofuzzy.analysis.oscillation import (
     pitch_oscillation,
     yaw_oscillation,
 )
+from neurofuzzy.analysis.section6 import AnalysisConfig, ModelAnalysis, analyse_models
 from neurofuzzy.analysis.report import (
     TABLE3_COLUMNS,
-    AnalysisConfig,
     analysis_report,
+    render_analysis,
     flight_summary,
     rebuild_report,
     write_report,
@@ -109,7 +110,10 @@ __all__: list[str] = [
     "yaw_oscillation",
     "TABLE3_COLUMNS",
     "AnalysisConfig",
+    "ModelAnalysis",
+    "analyse_models",
     "analysis_report",
+    "render_analysis",
     "flight_summary",
     "rebuild_report",
     "write_report",

@@ -19,28 +19,15 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from neurofuzzy.analysis import figures
-from neurofuzzy.config import from_mapping
-from neurofuzzy.analysis.derivatives import (
-    TABLE4_COLUMNS,
-    derivatives_along_path,
-    evaluate,
-    identifiability,
-    reference_lengths,
-    set_point_conditions,
-    set_point_table,
-    set_point_truth,
-)
-from neurofuzzy.analysis.ensemble import IdentifiabilityConfig
-from neurofuzzy.analysis.ground_effect import GroundEffectConfig, ground_effect
-from neurofuzzy.analysis.hysteresis import HysteresisConfig, loop_table, sideslip_loops
-from neurofuzzy.analysis.oscillation import oscillatory_derivatives
+from neurofuzzy.analysis.derivatives import TABLE4_COLUMNS, evaluate
+from neurofuzzy.analysis.section6 import IDENTIFIABILITY_COLUMNS, AnalysisConfig, ModelAnalysis, analyse_models
 
 __all__ = [
     "TABLE3_COLUMNS",
@@ -51,6 +38,7 @@ __all__ = [
     "rebuild_report",
     "AnalysisConfig",
     "analysis_report",
+    "render_analysis",
 ]
 
 #: Columns of Table 3 (model accuracy), in order.
@@ -422,37 +410,6 @@ def rebuild_report(
     return markdown
 
 
-@dataclass(frozen=True)
-class AnalysisConfig:
-    """What :func:`analysis_report` computes.
-
-    ``path_model``: the model label whose derivatives are drawn along the path (Figs. 6-7) and
-    analysed for ground effect and hysteresis (the paper uses the FLM). ``set_point_overrides``:
-    inputs fixed at the Table-4 set points besides the defaults (e.g. ``{"da": 0.0, "dr": 0.0}``).
-    """
-
-    set_point_derivatives: tuple[str, ...] = ("CNa", "Cma", "Cmde", "CYb", "Cnb", "Cndr", "Cnr", "Clb", "Clp")
-    longitudinal_path: tuple[str, ...] = ("CNa", "Cma", "Cmde")
-    lateral_path: tuple[str, ...] = ("CYb", "Cnb", "Cnr", "Cndr")
-    oscillatory_path: tuple[str, ...] = ("CNa_osc", "Cma_osc", "Cmq_osc", "Cnr_osc")
-    path_model: str = "FLM"
-    set_point_overrides: Mapping[str, float] = field(default_factory=dict)
-    ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
-    hysteresis: HysteresisConfig = field(default_factory=HysteresisConfig)
-    identifiability: IdentifiabilityConfig = field(default_factory=IdentifiabilityConfig)
-    title: str = "Aerodynamic analysis of a windshear landing from its flight data"
-    r2_target: float = 0.95
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, object]) -> AnalysisConfig:
-        """Build from plain data (e.g. a YAML section); nested sections become their dataclasses.
-
-        Unknown keys and wrong types raise :class:`~neurofuzzy.config.ConfigError` naming the
-        key path; lists become tuples.
-        """
-        return from_mapping(cls, data, "analysis")
-
-
 def analysis_report(
     run_dir: str | Path,
     processed: pd.DataFrame,
@@ -468,34 +425,48 @@ def analysis_report(
     extra_figures: Mapping[str | Path, str | None] | None = None,
     config: AnalysisConfig | None = None,
 ) -> Path:
-    """Run the section-VI analyses on the models and write the whole report into ``run_dir``.
+    """Run the section-VI analyses on the models (:func:`~neurofuzzy.analysis.section6.analyse_models`)
+    and write the whole report into ``run_dir`` (:func:`render_analysis`); returns ``report.md``.
 
-    ``processed``: the processed table of the flight. ``models``: label (``"FLM"``, ``"FFNN"``)
-    -> coefficient (``"Cx"`` ... ``"Cn"``) -> model or :class:`ModelEnsemble`. ``aircraft``:
-    anything with ``b`` and ``cbar``. ``table2``/``table3``: the wind and model-accuracy tables.
-    ``truth``: true set-point derivatives (``derivative``, ``condition``, ``truth``; see
-    :func:`set_point_truth`), or ``true_derivatives``: a function taking the set-point conditions
-    (processed-table columns, SI) and returning one row per condition with a column per
-    derivative name (e.g. the JSBSim virtual wind tunnel, wrapped to the columns it accepts);
-    ``path_truth``: true derivatives along the path (``t`` and names).
+    Arguments as those two functions take them; ``truth``/``true_derivatives`` and ``config`` go
+    to the analyses, the rest to the rendering.
+    """
+    config = config or AnalysisConfig()
+    result = analyse_models(processed, models, aircraft=aircraft, truth=truth,
+                            true_derivatives=true_derivatives, config=config)
+    return render_analysis(run_dir, processed, models, result, table2=table2, table3=table3,
+                           path_truth=path_truth, meta=meta, extra_figures=extra_figures, config=config)
+
+
+def render_analysis(
+    run_dir: str | Path,
+    processed: pd.DataFrame,
+    models: Mapping[str, Mapping[str, object]],
+    result: ModelAnalysis,
+    *,
+    table2: pd.DataFrame | None = None,
+    table3: pd.DataFrame | None = None,
+    path_truth: pd.DataFrame | None = None,
+    meta: Mapping[str, object] | None = None,
+    extra_figures: Mapping[str | Path, str | None] | None = None,
+    config: AnalysisConfig | None = None,
+) -> Path:
+    """Draw Figs. 1, 5-11 (and the oscillatory derivatives along the path) of an analysed flight
+    and write the report with Tables 2-4, the identifiability and hysteresis tables and the data
+    series into ``run_dir``; returns the path of ``report.md``.
+
+    ``processed``: the processed table of the flight; ``models``: label -> coefficient -> model or
+    :class:`~neurofuzzy.analysis.ensemble.ModelEnsemble` (Fig. 5); ``result``: their
+    :class:`~neurofuzzy.analysis.section6.ModelAnalysis`. ``table2``/``table3``: the wind and
+    model-accuracy tables; ``path_truth``: true derivatives along the path (``t`` and names);
     ``extra_figures``: further PNGs in ``run_dir`` (e.g. the windshear figure) -> caption, or
     ``None`` for the default caption of its file name (:data:`FIGURE_CAPTIONS`).
-    Writes Figs. 1, 5-11 (and the oscillatory derivatives along the path), Tables 2-4, the identifiability and hysteresis tables and the data
-    series; returns the path of ``report.md``.
     """
     config = config or AnalysisConfig()
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    if config.path_model not in models:
-        raise ValueError(f"analysis_report: no models labelled {config.path_model!r} (given {sorted(models)})")
-    lengths = reference_lengths(aircraft)
-    airborne = processed
-    if "airborne" in processed.columns:
-        airborne = processed[processed["airborne"].astype(bool)]
-    touchdown = None
-    if len(airborne) < len(processed):
-        touchdown = float(processed["t"].iloc[np.argmax(~processed["airborne"].astype(bool).to_numpy())])
-    path_models = models[config.path_model]
+    airborne = result.airborne(processed)
+    touchdown = result.touchdown
     written: dict[Path, str] = {}
 
     def figure(path: Path) -> None:
@@ -508,19 +479,7 @@ def analysis_report(
     predictions = {label: {c: evaluate(by[c], airborne) for c in coefficients if c in by}
                    for label, by in models.items()}
     figure(figures.coefficient_histories(airborne, predictions, run_dir / "fig05_coefficients.png", coefficients))
-
-    set_points = set_point_conditions(processed, overrides=config.set_point_overrides)
-    if truth is not None and true_derivatives is not None:
-        raise ValueError("analysis_report: give truth or true_derivatives, not both")
-    if true_derivatives is not None:
-        truth = set_point_truth(set_points, true_derivatives(set_points.drop(columns=["condition", "sweep"])))
-    table4 = set_point_table(models, set_points, config.set_point_derivatives, aircraft=lengths, truth=truth)
-    # the models were trained on the flight's airborne rows: their density is the support
-    verdict = identifiability(table4, models, conditions=set_points, training=airborne,
-                              config=config.identifiability)
-
-    histories = derivatives_along_path(path_models, airborne, config.longitudinal_path + config.lateral_path,
-                                       aircraft=lengths)
+    histories = result.histories
     figure(figures.derivative_histories(histories, config.longitudinal_path,
                                         run_dir / "fig06_longitudinal_derivatives.png",
                                         title="Longitudinal stability and control derivatives",
@@ -528,29 +487,20 @@ def analysis_report(
     figure(figures.derivative_histories(histories, config.lateral_path, run_dir / "fig07_lateral_derivatives.png",
                                         title="Lateral-directional derivatives", label=config.path_model,
                                         truth=path_truth, touchdown=touchdown))
-
-    oscillatory = oscillatory_derivatives(path_models, airborne, config.oscillatory_path, aircraft=lengths,
-                                          config=config.ground_effect.oscillation)
-    figure(figures.derivative_histories(oscillatory, config.oscillatory_path,
+    figure(figures.derivative_histories(result.oscillatory, config.oscillatory_path,
                                         run_dir / "fig07b_oscillatory_derivatives.png",
                                         title="Oscillatory derivatives (small-amplitude oscillation)",
                                         label=config.path_model, touchdown=touchdown))
-
-    ground = ground_effect(path_models, processed, aircraft=lengths, config=config.ground_effect)
+    ground = result.ground_effect
     figure(figures.ground_effect_curves(ground, ["CN", "CNa_osc"], run_dir / "fig08_ground_effect_CN.png"))
     figure(figures.ground_effect_curves(ground, ["Cm", "Cma_osc"], run_dir / "fig09_ground_effect_Cm.png"))
     figure(figures.ground_effect_curves(ground, ["Cmde"], run_dir / "fig10_ground_effect_Cmde.png",
                                         title="Elevator effectiveness at alpha = 3 deg"))
-
-    # hysteresis about the beta-sweep set point closest to zero sideslip (its mean is set per loop)
-    lateral = set_points[set_points["sweep"] == "beta"]
-    base = lateral.iloc[int(np.argmin(np.abs(lateral["beta"].to_numpy())))].drop(["condition", "sweep"])
-    loops = sideslip_loops(path_models, base, aircraft=lengths, config=config.hysteresis)
-    figure(figures.hysteresis_loops(loops, run_dir / "fig11_hysteresis.png"))
+    figure(figures.hysteresis_loops(result.loops, run_dir / "fig11_hysteresis.png"))
 
     for path, caption in (extra_figures or {}).items():
         if caption is None and Path(path).name not in FIGURE_CAPTIONS:
-            raise ValueError(f"analysis_report: no default caption for {Path(path).name}; pass one")
+            raise ValueError(f"render_analysis: no default caption for {Path(path).name}; pass one")
         written[Path(path)] = (
             caption if caption is not None else FIGURE_CAPTIONS[Path(path).name])
     return write_report(
@@ -558,13 +508,11 @@ def analysis_report(
         flight=flight_summary(processed, meta),
         table2=table2,
         table3=table3,
-        table4=table4,
+        table4=result.table4,
         figures=written,
-        extra_tables={"identifiability": verdict[["derivative", "condition", "model", "excitation",
-                                                   "relative_width", "outside", "support", "disagreement", "identifiable",
-                                                   "reason"]],
-                      "hysteresis": loop_table(loops)},
-        data_tables={"derivatives_path": histories, "oscillatory_path": oscillatory, "ground_effect": ground},
+        extra_tables={"identifiability": result.identifiability[list(IDENTIFIABILITY_COLUMNS)],
+                      "hysteresis": result.loop_table},
+        data_tables={"derivatives_path": histories, "oscillatory_path": result.oscillatory, "ground_effect": ground},
         title=config.title,
         r2_target=config.r2_target,
     )

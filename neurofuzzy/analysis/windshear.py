@@ -359,8 +359,10 @@ def hazard_table(table: pd.DataFrame, config: WindshearConfig | None = None) -> 
     """All criteria along the path from a state (or truth) table.
 
     Args:
-        table: columns ``t`` [s], ``W_x``, ``W_z``, ``V`` (TAS), ``u``, ``v``, ``w``
-            (ground-relative body velocity) [m/s], ``h`` [m] (``docs/interfaces.md`` state table).
+        table: columns ``t`` [s], ``W_x``, ``W_z``, ``V`` (TAS) [m/s], ``h`` [m], and the path
+            speed's source: either ``u``, ``v``, ``w`` (ground-relative body velocity) [m/s], or
+            the path ``x_N``, ``y_E`` [m] (with ``h``), whose local slopes over
+            ``derivative_window`` give the ground velocity (``docs/interfaces.md`` state table).
         config: :class:`WindshearConfig` (defaults when ``None``).
 
     Returns:
@@ -369,13 +371,23 @@ def hazard_table(table: pd.DataFrame, config: WindshearConfig | None = None) -> 
         ``vertical_shear``, ``horizontal_shear`` [1/s] (of the head wind), ``hdot`` [m/s].
     """
     config = config or WindshearConfig()
-    needed = ["t", "W_x", "W_z", "V", "u", "v", "w", "h"]
-    require_columns(table, needed, "hazard_table")
+    body = all(c in table.columns for c in ("u", "v", "w"))
+    velocity = ["u", "v", "w"] if body else ["x_N", "y_E"]
+    needed = ["t", "W_x", "W_z", "V", "h"]
+    if not body and not all(c in table.columns for c in velocity):
+        raise ValueError("hazard_table: the path speed needs the body velocities u, v, w or the path x_N, y_E; "
+                         f"the table has neither (columns: {', '.join(map(str, table.columns))})")
+    require_columns(table, needed + velocity, "hazard_table")
     t = _times(table["t"])
-    col = {c: _series(c, table[c], len(t)) for c in needed[1:]}
-    path_speed = np.sqrt(col["u"] ** 2 + col["v"] ** 2 + col["w"] ** 2)
-    F = f_factor(t, col["W_x"], col["W_z"], col["V"], window=config.derivative_window)
+    col = {c: _series(c, table[c], len(t)) for c in needed[1:] + velocity}
     hdot = _local_slope(t, t, col["h"], config.derivative_window)
+    if body:
+        path_speed = np.sqrt(col["u"] ** 2 + col["v"] ** 2 + col["w"] ** 2)
+    else:
+        # |d(x_N, y_E, -h)/dt|: the ground-relative speed along the path
+        north, east = (_local_slope(t, t, col[c], config.derivative_window) for c in velocity)
+        path_speed = np.sqrt(north ** 2 + east ** 2 + hdot ** 2)
+    F = f_factor(t, col["W_x"], col["W_z"], col["V"], window=config.derivative_window)
     return pd.DataFrame(
         {
             "t": t,

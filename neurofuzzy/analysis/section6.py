@@ -1,0 +1,149 @@
+"""The paper's section VI on one flight's models: set-point derivatives (Table 4) and their
+identifiability, derivatives and oscillatory derivatives along the path (Figs. 6-7), ground effect
+(Figs. 8-10) and sideslip hysteresis (Fig. 11).
+
+:func:`analyse_models` computes them all into a :class:`ModelAnalysis`; the report
+(:func:`neurofuzzy.analysis.report.render_analysis`) draws and writes them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from neurofuzzy.analysis.derivatives import (
+    derivatives_along_path,
+    identifiability,
+    reference_lengths,
+    set_point_conditions,
+    set_point_table,
+    set_point_truth,
+)
+from neurofuzzy.analysis.ensemble import IdentifiabilityConfig
+from neurofuzzy.analysis.ground_effect import GroundEffectConfig, ground_effect
+from neurofuzzy.analysis.hysteresis import HysteresisConfig, loop_table, sideslip_loops
+from neurofuzzy.analysis.oscillation import oscillatory_derivatives
+from neurofuzzy.config import from_mapping
+
+__all__ = ["AnalysisConfig", "ModelAnalysis", "analyse_models", "IDENTIFIABILITY_COLUMNS"]
+
+#: Columns of the identifiability table the report shows, in order.
+IDENTIFIABILITY_COLUMNS = ("derivative", "condition", "model", "excitation", "relative_width", "outside",
+                           "support", "disagreement", "identifiable", "reason")
+
+
+@dataclass(frozen=True)
+class AnalysisConfig:
+    """What :func:`analyse_models` computes.
+
+    ``path_model``: the model label whose derivatives are drawn along the path (Figs. 6-7) and
+    analysed for ground effect and hysteresis (the paper uses the FLM). ``set_point_overrides``:
+    inputs fixed at the Table-4 set points besides the defaults (e.g. ``{"da": 0.0, "dr": 0.0}``).
+    """
+
+    set_point_derivatives: tuple[str, ...] = ("CNa", "Cma", "Cmde", "CYb", "Cnb", "Cndr", "Cnr", "Clb", "Clp")
+    longitudinal_path: tuple[str, ...] = ("CNa", "Cma", "Cmde")
+    lateral_path: tuple[str, ...] = ("CYb", "Cnb", "Cnr", "Cndr")
+    oscillatory_path: tuple[str, ...] = ("CNa_osc", "Cma_osc", "Cmq_osc", "Cnr_osc")
+    path_model: str = "FLM"
+    set_point_overrides: Mapping[str, float] = field(default_factory=dict)
+    ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
+    hysteresis: HysteresisConfig = field(default_factory=HysteresisConfig)
+    identifiability: IdentifiabilityConfig = field(default_factory=IdentifiabilityConfig)
+    title: str = "Aerodynamic analysis of a windshear landing from its flight data"
+    r2_target: float = 0.95
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, object]) -> AnalysisConfig:
+        """Build from plain data (e.g. a YAML section); nested sections become their dataclasses.
+
+        Unknown keys and wrong types raise :class:`~neurofuzzy.config.ConfigError` naming the
+        key path; lists become tuples.
+        """
+        return from_mapping(cls, data, "analysis")
+
+
+@dataclass
+class ModelAnalysis:
+    """What :func:`analyse_models` found. Tables are SI, derivatives per radian.
+
+    ``set_points``: the Table-4 conditions; ``table4``: the set-point derivatives
+    (``TABLE4_COLUMNS``); ``identifiability``: the verdict per derivative, condition and model;
+    ``histories``/``oscillatory``: derivatives along the airborne path (``t`` and names);
+    ``ground_effect``: the curves against h/b; ``loops``/``loop_table``: the sideslip loops and
+    their summary; ``touchdown``: the first ground row's time [s] (None when all rows are airborne).
+    """
+
+    set_points: pd.DataFrame
+    table4: pd.DataFrame
+    identifiability: pd.DataFrame
+    histories: pd.DataFrame
+    oscillatory: pd.DataFrame
+    ground_effect: pd.DataFrame
+    loops: object
+    loop_table: pd.DataFrame
+    touchdown: float | None = None
+
+    @staticmethod
+    def airborne(processed: pd.DataFrame) -> pd.DataFrame:
+        """The rows of ``processed`` the models were trained on (``airborne``, where it has one)."""
+        if "airborne" not in processed.columns:
+            return processed
+        return processed[processed["airborne"].astype(bool)]
+
+
+def analyse_models(
+    processed: pd.DataFrame,
+    models: Mapping[str, Mapping[str, object]],
+    *,
+    aircraft: object,
+    truth: pd.DataFrame | None = None,
+    true_derivatives: Callable[[pd.DataFrame], pd.DataFrame] | None = None,
+    config: AnalysisConfig | None = None,
+) -> ModelAnalysis:
+    """Run the section-VI analyses on the models of one flight.
+
+    ``processed``: the processed table of the flight. ``models``: label (``"FLM"``, ``"FFNN"``)
+    -> coefficient (``"Cx"`` ... ``"Cn"``) -> model or :class:`ModelEnsemble`. ``aircraft``:
+    anything with ``b`` and ``cbar``. ``truth``: true set-point derivatives (``derivative``,
+    ``condition``, ``truth``; see :func:`set_point_truth`), or ``true_derivatives``: a function
+    taking the set-point conditions (processed-table columns, SI) and returning one row per
+    condition with a column per derivative name (e.g. the JSBSim virtual wind tunnel).
+    """
+    config = config or AnalysisConfig()
+    if config.path_model not in models:
+        raise ValueError(f"analyse_models: no models labelled {config.path_model!r} (given {sorted(models)})")
+    if truth is not None and true_derivatives is not None:
+        raise ValueError("analyse_models: give truth or true_derivatives, not both")
+    lengths = reference_lengths(aircraft)
+    airborne = processed
+    touchdown = None
+    if "airborne" in processed.columns:
+        on = processed["airborne"].astype(bool).to_numpy()
+        airborne = processed[on]
+        if not on.all():
+            touchdown = float(processed["t"].iloc[int(np.argmax(~on))])
+    path_models = models[config.path_model]
+
+    set_points = set_point_conditions(processed, overrides=config.set_point_overrides)
+    if true_derivatives is not None:
+        truth = set_point_truth(set_points, true_derivatives(set_points.drop(columns=["condition", "sweep"])))
+    table4 = set_point_table(models, set_points, config.set_point_derivatives, aircraft=lengths, truth=truth)
+    # the models were trained on the flight's airborne rows: their density is the support
+    verdict = identifiability(table4, models, conditions=set_points, training=airborne,
+                              config=config.identifiability)
+    histories = derivatives_along_path(path_models, airborne, config.longitudinal_path + config.lateral_path,
+                                       aircraft=lengths)
+    oscillatory = oscillatory_derivatives(path_models, airborne, config.oscillatory_path, aircraft=lengths,
+                                          config=config.ground_effect.oscillation)
+    ground = ground_effect(path_models, processed, aircraft=lengths, config=config.ground_effect)
+    # hysteresis about the beta-sweep set point closest to zero sideslip (its mean is set per loop)
+    lateral = set_points[set_points["sweep"] == "beta"]
+    base = lateral.iloc[int(np.argmin(np.abs(lateral["beta"].to_numpy())))].drop(["condition", "sweep"])
+    loops = sideslip_loops(path_models, base, aircraft=lengths, config=config.hysteresis)
+    return ModelAnalysis(set_points=set_points, table4=table4, identifiability=verdict, histories=histories,
+                         oscillatory=oscillatory, ground_effect=ground, loops=loops, loop_table=loop_table(loops),
+                         touchdown=touchdown)
