@@ -67,6 +67,10 @@ def _convert(value, tp, key: str):
             return value
         return from_mapping(tp, value, key)
     if origin in (Union, types.UnionType):
+        sections = [o for o in typing.get_args(tp) if dataclasses.is_dataclass(o)]
+        if isinstance(value, Mapping) and len(sections) == 1:
+            # a mapping can only be that section (``Section | None``): its own error says more
+            return _convert(value, sections[0], key)
         errors = []
         for option in typing.get_args(tp):
             try:

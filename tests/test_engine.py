@@ -126,10 +126,10 @@ def test_thrust_model_config_errors_name_the_key(tmp_path):
         raw["thrust_model"]["idle_n2"] = 120.0
 
     cases = [
-        (bad_type, r'invalid thrust_model type "rocket". Must be one of \[\'jsbsim_turbine\'\]'),
-        (short_row, r"thrust_model.idle_thrust.table must be 6 rows .* of 8 numbers"),
-        (unknown_key, r"thrust_model: unknown keys \['milthrust'\]"),
-        (decreasing_axis, r"thrust_model.mil_thrust.mach must be strictly increasing"),
+        (bad_type, r"thrust_model.type: expected one of \['jsbsim_turbine'\], got 'rocket'"),
+        (short_row, r"thrust_model: idle_thrust.table must be 6 rows .* of 8 numbers"),
+        (unknown_key, r"thrust_model.milthrust: unknown key"),
+        (decreasing_axis, r"thrust_model.mil_thrust: mach must be strictly increasing"),
         (idle_above_max, r"max_n2 > idle_n2"),
     ]
     for edit, message in cases:

@@ -2,6 +2,7 @@
 # SI units, body axes (x forward, y right, z down). Source values in the comments (JSBSim's
 # English units); see ../shared/notes/jsbsim-737.md for how they were measured.
 name: JSBSim Boeing 737
+type: "737"            # checked against a mapping's aircraft_type (docs/aircraft-config.md)
 jsbsim_model: "737"
 reference:
   S: 108.789460      # m^2   (1171 ft^2)
@@ -26,6 +27,15 @@ aero_reference_point: [-0.36035, 0.0, -1.50026]
 # Height of the CG above the ground with the main gear on the ground, wings level, zero pitch [m]
 # (main-gear contact points at z = -84 in, CG at z = -35.065 in; gear compression not included).
 gear_height: 1.2430
+# The point whose height above the ground the radio-height channel gives, body axes from the CG
+# [m]: the midpoint of the main-gear contact points (structural x=648, y=+-100, z=-84 in), as an
+# altimeter calibrated to read 0 at main-gear touchdown (and the simulator's h_radio) does. The
+# filter's measurement model h_radio = h_cg - (L_EB r)_down uses it, so the state's h is the CG
+# height (1.32 m above the radio height at 5 deg pitch).
+radio_altimeter: [-0.94455, 0.0, 1.24294]
+# Flap angle [deg] of JSBSim's fcs/flap-pos-norm: the 8 equal steps of the 737.xml flap traverse
+# (fcs/flap-pos-deg stays 0 in this model); the table of a normalised flap channel.
+flap_table: {0.0: 0.0, 0.125: 1.0, 0.25: 2.0, 0.375: 5.0, 0.5: 10.0, 0.625: 15.0, 0.75: 25.0, 0.875: 30.0, 1.0: 40.0}
 engines:
   # Thrust acts along body x; positions relative to the CG, body axes [m]
   # (structural x=540, y=-+193, z=-40 in; engine[0] is the left one).

@@ -1,31 +1,62 @@
-"""Aircraft constants: reference geometry, mass, inertia, engines, side-force priors.
+"""Aircraft constants: reference geometry, mass, inertia, engines, gear, flap table, priors.
 
-Loaded from ``configs/aircraft/*.yaml`` (SI, body axes). Wherever the API takes ``aircraft``, a
-path to such a file, an :class:`Aircraft`, or ``None`` (the default JSBSim 737) is accepted.
+Loaded from ``configs/aircraft/*.yaml`` (SI, body axes x forward, y right, z down, positions from
+the CG). The file's schema is a set of dataclasses read with :func:`neurofuzzy.config.read_yaml`
+and checked by :func:`neurofuzzy.config.from_mapping`: an unknown key, a missing required key or
+a wrong type is a :class:`~neurofuzzy.config.ConfigError` naming the file and the key path
+(``configs/aircraft/737.yaml: thrust_model.milthrust: unknown key; ...``). What each key means,
+which are required and what each prior does: ``docs/aircraft-config.md``.
+
+Wherever the API takes ``aircraft``: an :class:`Aircraft`, the path of such a file, a built-in
+name (``"737"``, ``"787-8"``, ``"a330"``: ``configs/aircraft/<name>.yaml``) or ``None`` (the
+JSBSim 737) is accepted. :func:`check_aircraft_type` compares the type a record's mapping names
+with the aircraft config's ``type``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Literal
 
 import numpy as np
-import yaml
 
 from neurofuzzy._paths import CONFIG_DIR
+from neurofuzzy.config import ConfigError, from_mapping, read_yaml
+from neurofuzzy.errors import DataWarning
 
-__all__ = ["Aircraft", "Engine", "Prior", "TurbineThrustModel", "load_aircraft", "DEFAULT_AIRCRAFT"]
+__all__ = [
+    "Aircraft",
+    "Engine",
+    "Prior",
+    "TurbineThrustModel",
+    "load_aircraft",
+    "check_aircraft_type",
+    "types_match",
+    "AIRCRAFT_DIR",
+    "DEFAULT_AIRCRAFT",
+]
 
-DEFAULT_AIRCRAFT = CONFIG_DIR / "aircraft" / "737.yaml"
+AIRCRAFT_DIR = CONFIG_DIR / "aircraft"
+DEFAULT_AIRCRAFT = AIRCRAFT_DIR / "737.yaml"
 
 
 @dataclass(frozen=True)
 class Prior:
-    """Gaussian prior of an aerodynamic parameter (mean, 1-sigma)."""
+    """Gaussian prior of an aerodynamic parameter (mean, 1-sigma > 0)."""
 
     mean: float
     std: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.mean) and math.isfinite(self.std) and self.std > 0):
+            raise ValueError(f"a prior needs a finite mean and std > 0, got mean {self.mean!r}, std {self.std!r}")
+
+
+Vector = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -33,7 +64,7 @@ class Engine:
     """One engine: thrust along body x at ``position`` (body axes from the CG, m)."""
 
     name: str
-    position: tuple[float, float, float]
+    position: Vector
 
 
 @dataclass(frozen=True)
@@ -65,9 +96,16 @@ class TurbineThrustModel:
 class Aircraft:
     """Constants of one aircraft, SI units, body axes (x forward, y right, z down).
 
-    ``Ixz`` is the textbook product of inertia (tensor element J13 = -Ixz, the convention of Etkin & Reid);
-    ``accelerometer_position`` and ``aero_reference_point`` are body-axis vectors from the CG [m];
-    ``thrust_model`` is the engine model of :mod:`neurofuzzy.flight.engine` (None if not given).
+    ``Ixz`` is the textbook product of inertia (tensor element J13 = -Ixz, the convention of Etkin
+    & Reid); ``accelerometer_position``, ``aero_reference_point`` and ``radio_altimeter`` are
+    body-axis vectors from the CG [m]; ``radio_altimeter`` is the point whose height above the
+    ground the radio-height channel gives (the main gear's contact point where, as usual, the
+    altimeter is calibrated to read 0 at touchdown); ``gear_height`` the CG height with the main
+    gear on the ground at zero pitch. ``flap_table`` maps a normalised or detent flap channel to
+    the flap angle: ``(recorded values (n,), angles (n,) [rad])``, or ``None``. ``thrust_model``
+    is the engine model of :mod:`neurofuzzy.flight.engine` (None if not given). ``type`` is what
+    :func:`check_aircraft_type` compares with a record's ``aircraft_type``; ``approximate``
+    marks a config whose mass properties or geometry are estimates, not a model's own values.
     """
 
     name: str
@@ -81,14 +119,23 @@ class Aircraft:
     Ixz: float
     gear_height: float
     engines: tuple[Engine, ...]
-    cg_structural: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    accelerometer_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    aero_reference_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    cg_structural: Vector = (0.0, 0.0, 0.0)
+    accelerometer_position: Vector = (0.0, 0.0, 0.0)
+    aero_reference_point: Vector = (0.0, 0.0, 0.0)
     side_force: dict[str, Prior] = field(default_factory=dict)
     normal_force: dict[str, Prior] = field(default_factory=dict)
     thrust_model: TurbineThrustModel | None = None
     jsbsim_model: str | None = None
     source: str | None = None
+    type: str | None = None
+    radio_altimeter: Vector | None = None
+    flap_table: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    approximate: bool = False
+
+    def __post_init__(self):
+        if self.radio_altimeter is None:
+            # default: the radio height is the height of the point gear_height below the CG
+            object.__setattr__(self, "radio_altimeter", (0.0, 0.0, float(self.gear_height)))
 
     @property
     def inertia_tensor(self) -> np.ndarray:
@@ -97,181 +144,280 @@ class Aircraft:
             [[self.Ixx, 0.0, -self.Ixz], [0.0, self.Iyy, 0.0], [-self.Ixz, 0.0, self.Izz]]
         )
 
+    def flap_angle(self, recorded) -> np.ndarray:
+        """Flap angle [rad] of normalised or detent flap values (any shape), linear between the
+        entries of ``flap_table``.
 
-_SECTIONS = {
-    "name", "jsbsim_model", "reference", "mass", "inertia", "cg_structural",
-    "accelerometer_position", "aero_reference_point", "gear_height", "engines", "side_force",
-    "normal_force", "thrust_model",
-}
-_THRUST_MODEL_TYPES = ("jsbsim_turbine",)
-_TURBINE_KEYS = (
-    "type", "max_thrust", "bleed", "idle_n1", "idle_n2", "max_n1", "max_n2",
-    "density_altitude", "idle_thrust", "mil_thrust",
-)
-_REQUIRED = ("name", "reference", "mass", "inertia", "gear_height", "engines")
-
-
-def _positive(source: str, key: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise TypeError(f"{source}: {key} must be a number, got {value!r}")
-    if not value > 0:
-        raise ValueError(f"{source}: {key} must be positive, got {value!r}")
-    return float(value)
-
-
-def _vector(source: str, key: str, value: Any) -> tuple[float, float, float]:
-    if not (isinstance(value, (list, tuple)) and len(value) == 3
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-        raise ValueError(f"{source}: {key} must be a list of 3 numbers [m], got {value!r}")
-    return tuple(float(v) for v in value)
+        Raises:
+            ValueError: no flap table, or values outside its range (named, with the range).
+        """
+        if self.flap_table is None:
+            raise ValueError(
+                f"aircraft {self.name} ({self.source}) has no flap_table: a normalised or detent flap "
+                "channel needs one (docs/aircraft-config.md, 'flap_table')"
+            )
+        x = np.asarray(recorded, dtype=float)
+        keys, angles = self.flap_table
+        bad = ~((x >= keys[0]) & (x <= keys[-1]))
+        if bad.any():
+            raise ValueError(
+                f"aircraft {self.name} ({self.source}): {int(bad.sum())} flap value(s) outside the "
+                f"flap_table's range [{keys[0]:g}, {keys[-1]:g}], first {x[bad].flat[0]!r}"
+            )
+        return np.interp(x, keys, angles)
 
 
-def _mapping(source: str, key: str, value: Any, expected: tuple[str, ...]) -> dict:
-    if not isinstance(value, dict):
-        raise TypeError(f"{source}: {key} must be a mapping with keys {list(expected)}, got {value!r}")
-    unknown = sorted(set(value) - set(expected))
-    missing = [k for k in expected if k not in value]
-    if unknown or missing:
-        raise ValueError(
-            f"{source}: {key}: unknown keys {unknown}, missing keys {missing}; expected {list(expected)}"
+# ----------------------------------------------------------------------------------------------
+# the YAML schema (configs/aircraft/*.yaml), read by neurofuzzy.config.from_mapping
+# ----------------------------------------------------------------------------------------------
+
+
+def _positive(**values: float) -> None:
+    for key, value in values.items():
+        if not value > 0:
+            raise ValueError(f"{key} must be positive, got {value!r}")
+
+
+@dataclass(frozen=True)
+class _Reference:
+    S: float  # m^2
+    b: float  # m
+    cbar: float  # m
+
+    def __post_init__(self):
+        _positive(S=self.S, b=self.b, cbar=self.cbar)
+
+
+@dataclass(frozen=True)
+class _Inertia:
+    Ixx: float  # kg m^2
+    Iyy: float
+    Izz: float
+    Ixz: float  # textbook product of inertia (J13 = -Ixz)
+
+    def __post_init__(self):
+        _positive(Ixx=self.Ixx, Iyy=self.Iyy, Izz=self.Izz)
+
+
+@dataclass(frozen=True)
+class _EngineEntry:
+    name: str
+    position: Vector
+
+
+@dataclass(frozen=True)
+class _SideForce:
+    """Priors of the side-force relation a_y = qbar S / m (CY0 + CYb beta + CYdr dr)."""
+
+    CY0: Prior | None = None
+    CYb: Prior | None = None
+    CYdr: Prior | None = None
+
+
+@dataclass(frozen=True)
+class _NormalForce:
+    """Prior of the normal-force slope of the relation a_N = qbar S / m (CN0 + CNa alpha)."""
+
+    CNa: Prior | None = None
+
+
+def _increasing(key: str, axis: tuple[float, ...]) -> None:
+    if len(axis) < 2 or not all(b > a for a, b in zip(axis, axis[1:])):
+        raise ValueError(f"{key} must be strictly increasing with >= 2 values, got {list(axis)}")
+
+
+@dataclass(frozen=True)
+class _ThrustTable:
+    mach: tuple[float, ...]
+    table: tuple[tuple[float, ...], ...]
+
+    def __post_init__(self):
+        _increasing("mach", self.mach)
+
+
+@dataclass(frozen=True)
+class _ThrustModel:
+    type: Literal["jsbsim_turbine"]
+    max_thrust: float  # N
+    bleed: float
+    idle_n1: float
+    idle_n2: float
+    max_n1: float
+    max_n2: float
+    density_altitude: tuple[float, ...]  # m
+    idle_thrust: _ThrustTable
+    mil_thrust: _ThrustTable
+
+    def __post_init__(self):
+        _positive(max_thrust=self.max_thrust, idle_n1=self.idle_n1, idle_n2=self.idle_n2,
+                  max_n1=self.max_n1, max_n2=self.max_n2)
+        if not 0.0 <= self.bleed < 1.0:
+            raise ValueError(f"bleed must be a number in [0, 1), got {self.bleed!r}")
+        _increasing("density_altitude", self.density_altitude)
+        n_h = len(self.density_altitude)
+        for key, section in (("idle_thrust", self.idle_thrust), ("mil_thrust", self.mil_thrust)):
+            if len(section.table) != len(section.mach) or any(len(row) != n_h for row in section.table):
+                raise ValueError(
+                    f"{key}.table must be {len(section.mach)} rows (one per mach value) of {n_h} "
+                    f"numbers (one per density_altitude value), got {[list(r) for r in section.table]}"
+                )
+        if not (self.max_n1 > self.idle_n1 and self.max_n2 > self.idle_n2):
+            raise ValueError(
+                "needs max_n1 > idle_n1 and max_n2 > idle_n2, got idle/max N1 "
+                f"{self.idle_n1}/{self.max_n1}, N2 {self.idle_n2}/{self.max_n2}"
+            )
+
+
+@dataclass(frozen=True, kw_only=True)
+class _AircraftFile:
+    """The top level of an aircraft YAML (docs/aircraft-config.md)."""
+
+    name: str
+    type: str | None = None
+    approximate: bool = False
+    jsbsim_model: str | None = None
+    reference: _Reference
+    mass: float
+    inertia: _Inertia
+    cg_structural: Vector = (0.0, 0.0, 0.0)
+    accelerometer_position: Vector = (0.0, 0.0, 0.0)
+    aero_reference_point: Vector = (0.0, 0.0, 0.0)
+    gear_height: float
+    radio_altimeter: Vector | None = None
+    engines: tuple[_EngineEntry, ...]
+    flap_table: dict[float, float] | None = None  # recorded value -> flap angle [deg]
+    side_force: _SideForce = field(default_factory=_SideForce)
+    normal_force: _NormalForce = field(default_factory=_NormalForce)
+    thrust_model: _ThrustModel | None = None
+
+    def __post_init__(self):
+        _positive(mass=self.mass, gear_height=self.gear_height)
+        if not self.engines:
+            raise ValueError("engines must be a non-empty list of {name, position}")
+        if self.flap_table is not None and len(self.flap_table) < 2:
+            raise ValueError(f"flap_table needs >= 2 entries (recorded value: angle [deg]), got {self.flap_table!r}")
+        if self.type is not None and not self.type.strip():
+            raise ValueError("type must be a non-empty aircraft type (e.g. 737, A330-300) or null")
+
+
+def _priors(section) -> dict[str, Prior]:
+    return {f.name: getattr(section, f.name) for f in dataclasses.fields(section) if getattr(section, f.name) is not None}
+
+
+def _build(raw: dict, source: str) -> Aircraft:
+    """An :class:`Aircraft` from a parsed YAML mapping; errors name ``source`` and the key path."""
+    try:
+        spec = from_mapping(_AircraftFile, raw, "")
+    except ConfigError as exc:
+        raise type(exc)(f"{source}: {exc}") from exc
+    flap = None
+    if spec.flap_table is not None:
+        keys = sorted(spec.flap_table)
+        flap = (tuple(keys), tuple(math.radians(spec.flap_table[k]) for k in keys))
+    thrust = None
+    if spec.thrust_model is not None:
+        tm = spec.thrust_model
+        thrust = TurbineThrustModel(
+            max_thrust=tm.max_thrust, bleed=tm.bleed, idle_n1=tm.idle_n1, idle_n2=tm.idle_n2,
+            max_n1=tm.max_n1, max_n2=tm.max_n2, density_altitude=tm.density_altitude,
+            idle_mach=tm.idle_thrust.mach, idle_table=tm.idle_thrust.table,
+            mil_mach=tm.mil_thrust.mach, mil_table=tm.mil_thrust.table,
         )
-    return value
-
-
-def _axis(source: str, key: str, value: Any) -> tuple[float, ...]:
-    if not (isinstance(value, list) and len(value) >= 2
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-        raise ValueError(f"{source}: {key} must be a list of at least 2 numbers, got {value!r}")
-    axis = np.asarray(value, dtype=float)
-    if not np.all(np.diff(axis) > 0):
-        raise ValueError(f"{source}: {key} must be strictly increasing, got {value!r}")
-    return tuple(float(v) for v in axis)
-
-
-def _table(source: str, key: str, value: Any, n_columns: int) -> tuple[tuple[float, ...], tuple]:
-    """A ``{mach: [...], table: [[...], ...]}`` section -> (mach axis, rows ``(n_mach, n_columns)``)."""
-    section = _mapping(source, key, value, ("mach", "table"))
-    mach = _axis(source, f"{key}.mach", section["mach"])
-    rows = section["table"]
-    if not (isinstance(rows, list) and len(rows) == len(mach)
-            and all(isinstance(r, list) and len(r) == n_columns for r in rows)
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for r in rows for v in r)):
-        raise ValueError(
-            f"{source}: {key}.table must be {len(mach)} rows (one per mach value) of {n_columns} "
-            f"numbers (one per density_altitude value), got {rows!r}"
-        )
-    return mach, tuple(tuple(float(v) for v in r) for r in rows)
-
-
-def _thrust_model(source: str, value: Any) -> TurbineThrustModel:
-    if not isinstance(value, dict) or value.get("type") not in _THRUST_MODEL_TYPES:
-        kind = value.get("type") if isinstance(value, dict) else value
-        raise ValueError(
-            f'{source}: invalid thrust_model type "{kind}". Must be one of {list(_THRUST_MODEL_TYPES)}'
-        )
-    section = _mapping(source, "thrust_model", value, _TURBINE_KEYS)
-    altitude = _axis(source, "thrust_model.density_altitude", section["density_altitude"])
-    idle_mach, idle_table = _table(source, "thrust_model.idle_thrust", section["idle_thrust"], len(altitude))
-    mil_mach, mil_table = _table(source, "thrust_model.mil_thrust", section["mil_thrust"], len(altitude))
-    bleed = section["bleed"]
-    if isinstance(bleed, bool) or not isinstance(bleed, (int, float)) or not 0.0 <= bleed < 1.0:
-        raise ValueError(f"{source}: thrust_model.bleed must be a number in [0, 1), got {bleed!r}")
-    model = TurbineThrustModel(
-        max_thrust=_positive(source, "thrust_model.max_thrust", section["max_thrust"]),
-        bleed=float(bleed),
-        **{k: _positive(source, f"thrust_model.{k}", section[k])
-           for k in ("idle_n1", "idle_n2", "max_n1", "max_n2")},
-        density_altitude=altitude,
-        idle_mach=idle_mach,
-        idle_table=idle_table,
-        mil_mach=mil_mach,
-        mil_table=mil_table,
-    )
-    if not (model.max_n1 > model.idle_n1 and model.max_n2 > model.idle_n2):
-        raise ValueError(
-            f"{source}: thrust_model needs max_n1 > idle_n1 and max_n2 > idle_n2, got "
-            f"idle/max N1 {model.idle_n1}/{model.max_n1}, N2 {model.idle_n2}/{model.max_n2}"
-        )
-    return model
-
-
-def _priors(source: str, raw: dict, section: str, names: tuple[str, ...]) -> dict[str, Prior]:
-    """A section of Gaussian priors ``{name: {mean, std}}``; names outside ``names`` are errors."""
-    priors = {
-        key: Prior(
-            mean=float(_mapping(source, f"{section}.{key}", prior, ("mean", "std"))["mean"]),
-            std=_positive(source, f"{section}.{key}.std", prior["std"]),
-        )
-        for key, prior in (raw.get(section) or {}).items()
-    }
-    bad = sorted(set(priors) - set(names))
-    if bad:
-        raise ValueError(f"{source}: {section}: unknown parameters {bad}; expected {', '.join(names)}")
-    return priors
-
-
-def _from_dict(raw: dict, source: str) -> Aircraft:
-    if not isinstance(raw, dict):
-        raise TypeError(f"{source}: an aircraft file must be a YAML mapping, got {type(raw).__name__}")
-    unknown = sorted(set(raw) - _SECTIONS)
-    if unknown:
-        raise ValueError(f"{source}: unknown keys {unknown}; valid keys are {sorted(_SECTIONS)}")
-    missing = [k for k in _REQUIRED if k not in raw]
-    if missing:
-        raise ValueError(f"{source}: missing required keys {missing}")
-    ref = _mapping(source, "reference", raw["reference"], ("S", "b", "cbar"))
-    inertia = _mapping(source, "inertia", raw["inertia"], ("Ixx", "Iyy", "Izz", "Ixz"))
-    if not isinstance(inertia["Ixz"], (int, float)):
-        raise TypeError(f"{source}: inertia.Ixz must be a number, got {inertia['Ixz']!r}")
-    engines_raw = raw["engines"]
-    if not isinstance(engines_raw, list) or not engines_raw:
-        raise ValueError(f"{source}: engines must be a non-empty list, got {engines_raw!r}")
-    engines = tuple(
-        Engine(
-            name=str(_mapping(source, f"engines[{i}]", e, ("name", "position"))["name"]),
-            position=_vector(source, f"engines[{i}].position", e["position"]),
-        )
-        for i, e in enumerate(engines_raw)
-    )
-    side_force = _priors(source, raw, "side_force", ("CY0", "CYb", "CYdr"))
-    normal_force = _priors(source, raw, "normal_force", ("CNa",))
     return Aircraft(
-        name=str(raw["name"]),
-        S=_positive(source, "reference.S", ref["S"]),
-        b=_positive(source, "reference.b", ref["b"]),
-        cbar=_positive(source, "reference.cbar", ref["cbar"]),
-        mass=_positive(source, "mass", raw["mass"]),
-        Ixx=_positive(source, "inertia.Ixx", inertia["Ixx"]),
-        Iyy=_positive(source, "inertia.Iyy", inertia["Iyy"]),
-        Izz=_positive(source, "inertia.Izz", inertia["Izz"]),
-        Ixz=float(inertia["Ixz"]),
-        gear_height=_positive(source, "gear_height", raw["gear_height"]),
-        engines=engines,
-        cg_structural=_vector(source, "cg_structural", raw.get("cg_structural", [0.0, 0.0, 0.0])),
-        accelerometer_position=_vector(
-            source, "accelerometer_position", raw.get("accelerometer_position", [0.0, 0.0, 0.0])
-        ),
-        aero_reference_point=_vector(
-            source, "aero_reference_point", raw.get("aero_reference_point", [0.0, 0.0, 0.0])
-        ),
-        side_force=side_force,
-        normal_force=normal_force,
-        thrust_model=None if raw.get("thrust_model") is None else _thrust_model(source, raw["thrust_model"]),
-        jsbsim_model=raw.get("jsbsim_model"),
+        name=spec.name,
+        S=spec.reference.S, b=spec.reference.b, cbar=spec.reference.cbar,
+        mass=spec.mass,
+        Ixx=spec.inertia.Ixx, Iyy=spec.inertia.Iyy, Izz=spec.inertia.Izz, Ixz=spec.inertia.Ixz,
+        gear_height=spec.gear_height,
+        engines=tuple(Engine(e.name, e.position) for e in spec.engines),
+        cg_structural=spec.cg_structural,
+        accelerometer_position=spec.accelerometer_position,
+        aero_reference_point=spec.aero_reference_point,
+        side_force=_priors(spec.side_force),
+        normal_force=_priors(spec.normal_force),
+        thrust_model=thrust,
+        jsbsim_model=spec.jsbsim_model,
         source=source,
+        type=spec.type,
+        radio_altimeter=spec.radio_altimeter,
+        flap_table=flap,
+        approximate=spec.approximate,
     )
 
 
 def load_aircraft(aircraft: Aircraft | str | Path | None = None) -> Aircraft:
-    """Return an :class:`Aircraft` from an instance, a YAML path, or ``None`` (the JSBSim 737)."""
+    """Return an :class:`Aircraft` from an instance, a YAML path, a built-in name
+    (``configs/aircraft/<name>.yaml``) or ``None`` (the JSBSim 737).
+
+    Raises:
+        FileNotFoundError: no such file or built-in name (the message lists the built-ins).
+        ConfigError: not valid YAML, an unknown key, a missing required key or a wrong type,
+            naming the file and the key path. TypeError: ``aircraft`` of another type.
+    """
     if isinstance(aircraft, Aircraft):
         return aircraft
-    path = DEFAULT_AIRCRAFT if aircraft is None else Path(aircraft)
     if not isinstance(aircraft, (str, Path, type(None))):
-        raise TypeError(f"aircraft must be an Aircraft, a path to a YAML file or None, got {aircraft!r}")
+        raise TypeError(f"aircraft must be an Aircraft, a path to a YAML file, a built-in name or None, got {aircraft!r}")
+    path = DEFAULT_AIRCRAFT if aircraft is None else Path(aircraft)
+    if not path.is_file() and isinstance(aircraft, str) and (AIRCRAFT_DIR / f"{aircraft}.yaml").is_file():
+        path = AIRCRAFT_DIR / f"{aircraft}.yaml"
     if not path.is_file():
-        raise FileNotFoundError(f"aircraft file {path} does not exist")
-    with path.open() as fh:
-        raw = yaml.safe_load(fh)
-    return _from_dict(raw, str(path))
+        builtin = sorted(p.stem for p in AIRCRAFT_DIR.glob("*.yaml"))
+        raise FileNotFoundError(f"aircraft config {str(path)!r} does not exist (built-in: {builtin})")
+    return _build(read_yaml(path, "aircraft config"), str(path))
 
+
+# ----------------------------------------------------------------------------------------------
+# the aircraft type named by a record's mapping
+# ----------------------------------------------------------------------------------------------
+
+
+def _normalised(name: str) -> str:
+    return "".join(name.split()).upper()
+
+
+def types_match(recorded: str, configured: str) -> bool:
+    """Whether a record's aircraft type names the config's type.
+
+    Case and spaces are ignored; a family matches its variants and the other way round (``A330``
+    matches ``A330-300``: the part before a ``-`` is the family), two variants must be equal
+    (``A330-200`` does not match ``A330-300``).
+    """
+    a, b = _normalised(recorded), _normalised(configured)
+    return a == b or b.startswith(a + "-") or a.startswith(b + "-")
+
+
+def check_aircraft_type(record, aircraft=None, *, allow_mismatch: bool = False) -> str | None:
+    """Check the aircraft type a record names (``record.meta["aircraft_type"]``, from the mapping,
+    the file or ``read_fdr``'s argument) against the aircraft config's ``type``.
+
+    Args:
+        record: an :class:`~neurofuzzy.flight.fdr.FDRRecord` (anything with a ``meta`` dict).
+        aircraft: as for :func:`load_aircraft`.
+        allow_mismatch: a mismatch is then a :class:`~neurofuzzy.errors.DataWarning`, not an error.
+
+    Returns:
+        ``"match"``, ``"mismatch allowed"``, or ``None`` where the record or the config names no
+        type (nothing to check).
+
+    Raises:
+        ValueError: the types differ (:func:`types_match`), naming both and the override.
+    """
+    ac = load_aircraft(aircraft)
+    recorded = record.meta.get("aircraft_type")
+    if recorded is None or ac.type is None:
+        return None
+    if types_match(str(recorded), ac.type):
+        return "match"
+    message = (
+        f"record {record.meta.get('source', '')!r} is of aircraft type {recorded!r} "
+        f"(mapping {record.meta.get('mapping')!r}), but the aircraft config {ac.source} is of type "
+        f"{ac.type!r} ({ac.name})"
+    )
+    if not allow_mismatch:
+        raise ValueError(
+            message + "; give the aircraft config of that type, or allow the mismatch "
+            "(allow_aircraft_mismatch / --allow-aircraft-mismatch)"
+        )
+    warnings.warn(message + "; processing anyway (mismatch allowed)", DataWarning, stacklevel=2)
+    return "mismatch allowed"
