@@ -236,7 +236,7 @@ def test_mean_and_half_difference_of_a_pair():
     # L first: L at every second, R interpolated; L's samples outside R's span (t=0) not formed
     rec = read_fdr(frame, _mapping(alpha={"columns": ["L", "R"], "combine": "mean", "unit": "deg"}))
     np.testing.assert_allclose(rec["alpha"].t, np.arange(1.0, 30.0))
-    assert "mean(L, R interpolated)" in rec["alpha"].source
+    assert "mean(L, R interpolated linearly)" in rec["alpha"].source
 
 
 def test_magnetic_heading_scale_and_offset():
@@ -256,17 +256,17 @@ def test_mapping_errors_name_the_key():
         FDRMapping.from_dict(_mapping(alpha={"column": "alpha", "unit": "kt"}))
     with pytest.raises(ValueError, match=r"unknown channel\(s\) \['beta'\]"):
         FDRMapping.from_dict(_mapping(beta={"column": "L", "unit": "deg"}))
-    with pytest.raises(ValueError, match=r"channels.theta: unknown key\(s\) \['colum'\]"):
+    with pytest.raises(ValueError, match=r"mapping: channels.theta.colum: unknown key; channels.theta takes \['airspeed', 'column'"):
         FDRMapping.from_dict(_mapping(theta={"colum": "theta", "unit": "deg"}))
-    with pytest.raises(ValueError, match="combine must be one of"):
+    with pytest.raises(ValueError, match=r"channels.alpha: 'columns' needs combine: one of"):
         FDRMapping.from_dict(_mapping(alpha={"columns": ["L", "R"], "unit": "deg"}))
-    with pytest.raises(TypeError, match=r"channels.theta: scale must be a number"):
+    with pytest.raises(TypeError, match=r"channels.theta.scale: expected float, got '2'"):
         FDRMapping.from_dict(_mapping(theta={"column": "theta", "unit": "deg", "scale": "2"}))
     with pytest.raises(ValueError, match="'heading' applies to channel psi only"):
         FDRMapping.from_dict(_mapping(theta={"column": "theta", "unit": "deg", "heading": "magnetic"}))
-    with pytest.raises(ValueError, match=r"V_a from CAS needs channel\(s\) \['h_p', 'T_s'\]"):
+    with pytest.raises(ValueError, match=r"channels.V_a: V_a from CAS needs channel\(s\) \['T_s', 'h_p \(or h_radio with a field elevation, or h_gps\)'\]"):
         FDRMapping.from_dict(_mapping(V_a={"column": "V_a", "unit": "kt", "airspeed": "cas"}))
-    with pytest.raises(ValueError, match=r"unknown key\(s\) \['chanels'\]"):
+    with pytest.raises(ValueError, match=r"^mapping: chanels: unknown key"):
         FDRMapping.from_dict({**_mapping(), "chanels": {}})
     with pytest.raises(ValueError, match="unknown FDR mapping 'b747'; built-in: .*'a330'.*'neurofuzzy'"):
         load_mapping("b747")
@@ -284,7 +284,7 @@ def test_mandatory_channel_absent_from_the_mapping():
 def test_validation_config_errors():
     with pytest.raises(ValueError, match="out_of_range must be 'error' or 'warn'"):
         ValidationConfig(out_of_range="ignore")
-    with pytest.raises(ValueError, match=r"unknown key\(s\) \['gaps'\]"):
+    with pytest.raises(ValueError, match=r"ValidationConfig.gaps: unknown key"):
         ValidationConfig.from_dict({"gaps": 2})
 
 

@@ -1,6 +1,7 @@
 # Mapping of the re-decoded A330 ARINC 717 sample, shared/data/a330-climb/a330_climb_fdr.csv
 # (channel list, rates, LSBs and cross-checks: shared/data/a330-climb/CHANNELS.md).
 name: a330
+aircraft_type: A330   # the frame's "A/C Type=A330" (CHANNELS.md); checked against the aircraft config
 description: >-
   A330 DAR frame 010888 (512 wps, 4-s frames), airborne climb, 292 s. Time on the 1/8-s grid.
 # HEAD is label 314 "TRUE OR MAG"; CHANNELS.md measures it -2.1 deg (mean, sd 0.37) from the

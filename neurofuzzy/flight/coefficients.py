@@ -118,7 +118,7 @@ from neurofuzzy.flight.axial_thrust import AxialThrust, axial_regressors, smooth
 from neurofuzzy.flight.engine import thrust
 from neurofuzzy.flight.frames import body_to_ned
 from neurofuzzy.flight.reduced_frequency import HarmonicFit, reduced_frequency
-from neurofuzzy.flight.resample import resample
+from neurofuzzy.flight.resample import is_uniform, resample, time_tolerance
 from neurofuzzy.metrics import r2_score
 
 __all__ = [
@@ -299,10 +299,10 @@ def _check_state(state: pd.DataFrame) -> np.ndarray:
 def _resampled(times, values, t, name, max_gap=None):
     """Samples ``(times, values)`` PCHIP-resampled to the uniform times ``t`` ``(N,)`` (any phase);
     NaN in gaps and outside the samples' span (:func:`neurofuzzy.flight.resample.resample`)."""
-    rate = 1.0 / (t[1] - t[0])
+    rate = (t.size - 1) / (t[-1] - t[0])  # the mean step: robust to rounded times
     phase = t[0] - np.floor(t[0] * rate) / rate  # resample() grids are multiples of 1/rate
     index = np.round((t - phase) * rate).astype(np.int64)  # (N,)
-    if not np.allclose(index / rate + phase, t, atol=1e-6):
+    if not np.allclose(index / rate + phase, t, rtol=0.0, atol=time_tolerance(t, 1.0 / rate)):
         raise ValueError(f"channel {name!r}: the row times are not a uniform grid of rate {rate:g} Hz")
     half_step = 0.5 / rate
     grid, resampled = resample(np.asarray(times) - phase, values, rate, start=t[0] - phase - half_step,
@@ -331,7 +331,7 @@ def _rows(state: pd.DataFrame, record, row_times: str) -> tuple[np.ndarray, dict
         raise ValueError(f"row_times {row_times!r}: the record has no such channel; use 'state' or a channel")
     t = record[row_times].t
     t = t[(t >= t_state[0]) & (t <= t_state[-1])]
-    if t.size < 2 or not np.allclose(np.diff(t), t[1] - t[0], rtol=1e-6, atol=1e-9):
+    if not is_uniform(t):  # within the rounding of times of this magnitude
         raise ValueError(f"row_times {row_times!r}: its samples inside the state's span are not uniform")
     col["psi"] = np.unwrap(col["psi"])
     # the smoothed state between its rows: PCHIP (no overshoot)

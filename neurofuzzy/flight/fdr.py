@@ -1,37 +1,52 @@
 """FDR files: read, validate and write flight-data-recorder tables.
 
 A decoded FDR file (the project's own, written by :func:`write_fdr`, or a real one such as the
-A330 sample in ``shared/data/a330-climb``) is a CSV with one time column on the grid of the
-fastest channel and one column per recorded parameter, NaN between that parameter's own samples.
-A mapping config (``configs/fdr/*.yaml``) says which column holds which canonical channel, in
-which unit, and how derived channels are formed (mean of a left/right pair, aileron from a pair,
-magnetic heading plus variation, TAS from CAS with SAT and pressure altitude).
+A330 sample in ``shared/data/a330-climb``) is a CSV with one time column and one column per
+recorded parameter, each column holding values only at its own sample instants (NaN elsewhere).
+A mapping config (``configs/fdr/*.yaml``, schema :class:`FDRMapping`, ``docs/interfaces.md``
+"FDR mapping") says which column holds which canonical channel, in which unit, how derived
+channels are formed, and what the file cannot say: the aircraft type, the runway heading, the
+field elevation, the magnetic variation and the touchdown time. :func:`read_fdr`'s keyword
+arguments override those (the command line passes them), the mapping overrides the file's own
+first-line meta.
+
+Channels sampled at different instants are aligned by linear interpolation where they combine,
+never by needing common samples: the second column of a left/right pair is interpolated to the
+first's instants (``combine``), the pressure altitude and the static temperature to the CAS
+instants (TAS from CAS), the Mach and temperature alike, and the longitude to the latitude's
+instants (so GPS fixes are pairs); samples of the first series outside the second's time span
+are not formed. The magnetic variation is a constant.
 
 :func:`read_fdr` returns an :class:`FDRRecord`: one :class:`Channel` per canonical channel, in SI
 units, with only its own samples at their own times and the rate inferred from them. Bad input is
-an error (missing file, not a CSV, missing mandatory channels, bad times, unknown units, values
-outside physical ranges) or a :class:`~neurofuzzy.errors.DataWarning` naming the channel and the
-time (flat-lined channels, gaps); nothing is dropped, clipped or filled silently.
+an error (missing file, not a CSV, a duplicated column name, a short row inside the file, missing
+mandatory channels, bad times, unknown units, values outside physical ranges) or a
+:class:`~neurofuzzy.errors.DataWarning` naming the channel and the time (flat-lined channels,
+gaps, a truncated last line, which is left out, a pressure altitude derived from the radio or GPS
+height); nothing is dropped, clipped or filled silently.
 
 Canonical channels and SI units: ``docs/interfaces.md``, "FDR record".
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Literal, Mapping
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from neurofuzzy._paths import CONFIG_DIR
+from neurofuzzy.config import ConfigError, from_mapping, read_yaml
 from neurofuzzy.errors import DataWarning
 from neurofuzzy.flight import units
+from neurofuzzy.flight.aircraft import check_aircraft_type, load_aircraft
 from neurofuzzy.flight.atmosphere import speed_of_sound, tas_from_cas
 
 __all__ = [
@@ -39,6 +54,7 @@ __all__ = [
     "FDRRecord",
     "ChannelMapping",
     "FDRMapping",
+    "RunwayInfo",
     "ValidationConfig",
     "load_mapping",
     "read_fdr",
@@ -63,37 +79,38 @@ class _Spec:
     flatline: bool = False
 
 
-_G = 9.80665
-_DEG = math.pi / 180.0
+_G = units.to_si(1.0, "g").item()  # m/s^2 per g
+_RAD_PER_DEG = math.pi / 180.0
 _SPECS: dict[str, _Spec] = {
     # mandatory (docs/interfaces.md "FDR record")
     "a_x": _Spec("m/s^2", -5 * _G, 5 * _G, True, True),
     "a_y": _Spec("m/s^2", -5 * _G, 5 * _G, True, True),
     "a_N": _Spec("m/s^2", -3 * _G, 6 * _G, True, True),
-    "theta": _Spec("rad", -90 * _DEG, 90 * _DEG, True, True),
-    "phi": _Spec("rad", -180 * _DEG, 180 * _DEG, True),
-    "psi": _Spec("rad", -360 * _DEG, 360 * _DEG, True),
+    "theta": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG, True, True),
+    "phi": _Spec("rad", -180 * _RAD_PER_DEG, 180 * _RAD_PER_DEG, True),
+    "psi": _Spec("rad", -360 * _RAD_PER_DEG, 360 * _RAD_PER_DEG, True),
     "V_G": _Spec("m/s", 0.0, 400.0, True, True),
-    "drift": _Spec("rad", -90 * _DEG, 90 * _DEG, True),
+    "drift": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG, True),
     "hdot": _Spec("m/s", -100.0, 100.0, True, True),
-    "alpha": _Spec("rad", -90 * _DEG, 90 * _DEG, True, True),
+    "alpha": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG, True, True),
     "V_a": _Spec("m/s", 0.0, 400.0, True, True),
-    "de": _Spec("rad", -60 * _DEG, 60 * _DEG, True),
-    "da": _Spec("rad", -60 * _DEG, 60 * _DEG, True),
-    "dr": _Spec("rad", -60 * _DEG, 60 * _DEG, True),
+    "de": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG, True),
+    "da": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG, True),
+    "dr": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG, True),
     # optional
-    "ds": _Spec("rad", -60 * _DEG, 60 * _DEG),
-    "df": _Spec("rad", -60 * _DEG, 60 * _DEG),
+    "ds": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG),
+    "df": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG),
     "N1_1": _Spec("%", 0.0, 130.0),
     "N1_2": _Spec("%", 0.0, 130.0),
     "N2_1": _Spec("%", 0.0, 130.0),
     "N2_2": _Spec("%", 0.0, 130.0),
     "wind_speed": _Spec("m/s", 0.0, 150.0),
-    "wind_from": _Spec("rad", -360 * _DEG, 360 * _DEG),
+    "wind_from": _Spec("rad", -360 * _RAD_PER_DEG, 360 * _RAD_PER_DEG),
     "h_radio": _Spec("m", -20.0, 3000.0, flatline=True),
-    "lat": _Spec("rad", -90 * _DEG, 90 * _DEG),
-    "lon": _Spec("rad", -360 * _DEG, 360 * _DEG),
+    "lat": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG),
+    "lon": _Spec("rad", -360 * _RAD_PER_DEG, 360 * _RAD_PER_DEG),
     "h_p": _Spec("m", -700.0, 15000.0, flatline=True),
+    "h_gps": _Spec("m", -700.0, 15000.0, flatline=True),
     "T_s": _Spec("K", 173.15, 333.15),
     "mach": _Spec("-", 0.0, 1.0),
     "wow": _Spec("-", 0.0, 1.0),
@@ -103,10 +120,7 @@ _SPECS: dict[str, _Spec] = {
 MANDATORY_CHANNELS: tuple[str, ...] = tuple(n for n, s in _SPECS.items() if s.mandatory)
 OPTIONAL_CHANNELS: tuple[str, ...] = tuple(n for n, s in _SPECS.items() if not s.mandatory)
 _DISCRETE = ("wow",)
-_COMBINE = ("mean", "half_difference")
-_HEADING_REFERENCES = ("true", "magnetic")
-_AIRSPEEDS = ("tas", "cas", "mach")
-_AIRSPEED_NEEDS = {"cas": ("h_p", "T_s"), "mach": ("T_s",)}
+_PRESSURE_ALTITUDE_SOURCES = ("h_p", "h_radio", "h_gps")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -124,7 +138,7 @@ class Channel:
         values: samples, ``(n,)``, in ``unit``.
         unit: SI unit (``"rad"``, ``"m/s"``, ``"m/s^2"``, ``"%"``, ...).
         rate_hz: sample rate inferred from the samples (1 / median spacing) [Hz].
-        source: where it came from (file columns, unit, conversion).
+        source: where it came from (file columns, unit, conversion, interpolation, derivation).
     """
 
     name: str
@@ -143,8 +157,11 @@ class FDRRecord:
 
     Args:
         channels: ``dict`` name -> :class:`Channel`.
-        meta: source path, mapping name, ``runway_heading`` [rad] and ``touchdown_time`` [s] where
-            known, ``magnetic_variation`` [rad], ...
+        meta: ``source`` (path), ``mapping`` (name), and where known ``aircraft_type``,
+            ``runway_heading`` [rad, true], ``field_elevation`` [m], ``magnetic_variation`` [rad,
+            east positive], ``touchdown_time`` [s]; ``provenance`` says for each of these whether
+            it came from the ``"argument"`` of :func:`read_fdr`, the ``"mapping"`` or the
+            ``"file"``; a file written by :func:`write_fdr` adds its own (scenario, recorder, ...).
         time: the file's time grid ``(T,)`` [s]; default the union of the channels' sample times.
     """
 
@@ -203,20 +220,69 @@ class FDRRecord:
 
 
 # ----------------------------------------------------------------------------------------------
-# mapping configs
+# mapping configs: the YAML schema (read by neurofuzzy.config.from_mapping), then the parsed form
 # ----------------------------------------------------------------------------------------------
 
 
-def _require_type(where: str, key: str, value: Any, types: type | tuple[type, ...], expected: str):
-    if isinstance(value, bool) or not isinstance(value, types):
-        raise TypeError(f"{where}: {key} must be {expected}, got {value!r}")
-    return value
+@dataclass(frozen=True, kw_only=True)
+class _ChannelEntry:
+    """One ``channels.<name>`` entry of a mapping YAML (see :class:`ChannelMapping`)."""
+
+    column: str | None = None
+    columns: tuple[str, str] | None = None
+    unit: str
+    combine: Literal["mean", "half_difference"] | None = None
+    scale: float = 1.0
+    offset: float = 0.0
+    heading: Literal["true", "magnetic"] = "true"
+    airspeed: Literal["tas", "cas", "mach"] = "tas"
+    lookup: Literal["flap_table"] | None = None
+
+    def __post_init__(self):
+        if (self.column is None) == (self.columns is None):
+            raise ValueError("give exactly one of 'column' (a name) or 'columns' (a list of 2 names)")
+        if self.columns is not None and self.combine is None:
+            raise ValueError("'columns' needs combine: one of ['mean', 'half_difference']")
+        if self.column is not None and self.combine is not None:
+            raise ValueError(f"combine {self.combine!r} needs 'columns' (2 names)")
+        if not (math.isfinite(self.scale) and math.isfinite(self.offset)):
+            raise ValueError(f"scale and offset must be finite, got {self.scale!r}, {self.offset!r}")
 
 
-def _reject_unknown(where: str, data: Mapping[str, Any], allowed: tuple[str, ...]):
-    unknown = sorted(set(data) - set(allowed))
-    if unknown:
-        raise ValueError(f"{where}: unknown key(s) {unknown}; allowed: {list(allowed)}")
+@dataclass(frozen=True)
+class _TimeEntry:
+    column: str
+    unit: str = "s"
+
+
+@dataclass(frozen=True)
+class RunwayInfo:
+    """The ``runway`` section of a mapping: the runway of the landing (or take-off) recorded.
+
+    ``heading_deg``: heading of the landing direction [deg], true, or magnetic with
+    ``heading_reference: magnetic`` (then true = magnetic + the mapping's
+    ``magnetic_variation_deg``); it sets the runway axes of W_x (head wind) and W_y (crosswind).
+    ``field_elevation_ft``: elevation of the runway above mean sea level [ft]; with no pressure
+    altitude recorded, the pressure altitude is the radio height plus it (:func:`read_fdr`).
+    """
+
+    heading_deg: float | None = None
+    heading_reference: Literal["true", "magnetic"] = "true"
+    field_elevation_ft: float | None = None
+
+
+@dataclass(frozen=True, kw_only=True)
+class _MappingFile:
+    """The top level of a mapping YAML (docs/interfaces.md, "FDR mapping")."""
+
+    name: str
+    description: str = ""
+    aircraft_type: str | None = None
+    time: _TimeEntry
+    magnetic_variation_deg: float | None = None
+    runway: RunwayInfo = field(default_factory=RunwayInfo)
+    touchdown_time_s: float | None = None
+    channels: dict[str, _ChannelEntry]
 
 
 @dataclass(frozen=True)
@@ -229,9 +295,11 @@ class ChannelMapping:
     left/right inboard pair: positive = left trailing edge down, right up = roll to the right).
     The second column is interpolated linearly to the first's sample times; samples of the first
     column outside the second's time span are not formed. ``heading="magnetic"`` (``psi`` only)
-    adds the mapping's magnetic variation; ``airspeed="cas"`` (``V_a`` only) converts calibrated
-    to true airspeed with the record's ``h_p`` and ``T_s``; ``airspeed="mach"`` reads a Mach
-    column (unit ``-``) and forms TAS = M a(T_s).
+    adds the magnetic variation; ``airspeed="cas"`` (``V_a`` only) converts calibrated to true
+    airspeed with the record's ``h_p`` and ``T_s`` (linearly interpolated to the CAS instants);
+    ``airspeed="mach"`` reads a Mach column (unit ``-``) and forms TAS = M a(T_s).
+    ``lookup="flap_table"`` (``df`` only, unit ``-``): a normalised (0..1) or detent flap channel
+    whose values the aircraft config's ``flap_table`` maps to the flap angle.
     """
 
     columns: tuple[str, ...]
@@ -241,126 +309,139 @@ class ChannelMapping:
     offset: float = 0.0
     heading: str = "true"
     airspeed: str = "tas"
-
-    _KEYS = ("column", "columns", "unit", "combine", "scale", "offset", "heading", "airspeed")
+    lookup: str | None = None
 
     @classmethod
     def from_dict(cls, name: str, data: Mapping[str, Any], *, where: str = "mapping") -> "ChannelMapping":
-        """Build from a YAML mapping entry; unknown keys and wrong types name the key."""
-        here = f"{where}: channels.{name}"
-        _require_type(here, "entry", data, dict, "a mapping (column, unit, ...)")
-        _reject_unknown(here, data, cls._KEYS)
-        if ("column" in data) == ("columns" in data):
-            raise ValueError(f"{here}: give exactly one of 'column' (str) or 'columns' (list of 2)")
-        if "column" in data:
-            columns = (_require_type(here, "column", data["column"], str, "a column name"),)
-        else:
-            cols = _require_type(here, "columns", data["columns"], list, "a list of 2 column names")
-            if len(cols) != 2 or not all(isinstance(c, str) for c in cols):
-                raise ValueError(f"{here}: columns must be 2 column names, got {cols!r}")
-            columns = tuple(cols)
-        if "unit" not in data:
-            raise ValueError(f"{here}: missing key 'unit'")
-        unit = _require_type(here, "unit", data["unit"], str, "a unit name")
-        combine = data.get("combine")
-        if len(columns) == 2 and combine not in _COMBINE:
-            raise ValueError(f"{here}: combine must be one of {list(_COMBINE)}, got {combine!r}")
-        if len(columns) == 1 and combine is not None:
-            raise ValueError(f"{here}: combine {combine!r} needs 'columns' (2 names)")
-        scale = float(_require_type(here, "scale", data.get("scale", 1.0), (int, float), "a number"))
-        offset = float(_require_type(here, "offset", data.get("offset", 0.0), (int, float), "a number"))
-        heading = data.get("heading", "true")
-        if heading not in _HEADING_REFERENCES:
-            raise ValueError(f"{here}: heading must be one of {list(_HEADING_REFERENCES)}, got {heading!r}")
-        if heading != "true" and name != "psi":
-            raise ValueError(f"{here}: 'heading' applies to channel psi only")
-        airspeed = data.get("airspeed", "tas")
-        if airspeed not in _AIRSPEEDS:
-            raise ValueError(f"{here}: airspeed must be one of {list(_AIRSPEEDS)}, got {airspeed!r}")
-        if airspeed != "tas" and name != "V_a":
-            raise ValueError(f"{here}: 'airspeed' applies to channel V_a only")
-        return cls(columns, unit, combine, scale, offset, heading, airspeed)
+        """Build from a YAML mapping entry; unknown keys, wrong types and units name the key."""
+        key = f"channels.{name}"
+        try:
+            entry = from_mapping(_ChannelEntry, data, key)
+        except ConfigError as exc:
+            raise type(exc)(f"{where}: {exc}") from exc
+        return cls._from_entry(name, entry, f"{where}: {key}")
+
+    @classmethod
+    def _from_entry(cls, name: str, entry: _ChannelEntry, here: str) -> "ChannelMapping":
+        if entry.heading != "true" and name != "psi":
+            raise ConfigError(f"{here}.heading: 'heading' applies to channel psi only")
+        if entry.airspeed != "tas" and name != "V_a":
+            raise ConfigError(f"{here}.airspeed: 'airspeed' applies to channel V_a only")
+        if entry.lookup is not None and name != "df":
+            raise ConfigError(f"{here}.lookup: 'lookup: flap_table' applies to channel df only")
+        si = units.si_unit(entry.unit, where=f"{here}.unit")
+        expected = "-" if (entry.airspeed == "mach" or entry.lookup is not None) else _SPECS[name].si
+        if si != expected:
+            hint = ""
+            if name == "df" and si == "-":
+                hint = (" (a normalised or detent flap: add 'lookup: flap_table' and give the aircraft "
+                        "config a flap_table)")
+            raise ConfigError(f"{here}.unit {entry.unit!r} converts to {si}, expected a unit of {expected}{hint}")
+        columns = (entry.column,) if entry.column is not None else tuple(entry.columns)
+        return cls(columns, entry.unit, entry.combine, entry.scale, entry.offset, entry.heading,
+                   entry.airspeed, entry.lookup)
 
 
 @dataclass(frozen=True)
 class FDRMapping:
-    """A file format: the time column and, per canonical channel, its :class:`ChannelMapping`.
+    """A file format: the time column, per canonical channel its :class:`ChannelMapping`, and the
+    facts about the flight the file does not hold.
 
-    YAML form (``configs/fdr/*.yaml``)::
+    YAML form (``configs/fdr/*.yaml``; every key but ``name``, ``time`` and ``channels`` optional)::
 
         name: a330
         description: ...
+        aircraft_type: A330              # checked against the aircraft config's type
         time: {column: t_s, unit: s}
         magnetic_variation_deg: -2.1     # east positive: true = magnetic + variation
+        runway: {heading_deg: 53.0, heading_reference: true, field_elevation_ft: 28.0}
+        touchdown_time_s: 141.3          # on the file's time axis
         channels:
           a_x: {column: LONG, unit: g}
           alpha: {columns: [AOAL, AOAR], combine: mean, unit: deg}
+          df: {column: FLAP_NORM, unit: "-", lookup: flap_table}
           ...
+
+    Attributes (SI): ``magnetic_variation`` [rad, east positive], ``runway_heading`` [rad, true],
+    ``field_elevation`` [m], ``touchdown_time`` [s]; ``None`` where the mapping does not say.
     """
 
     name: str
     time_column: str
     channels: dict[str, ChannelMapping]
     time_unit: str = "s"
-    magnetic_variation: float = 0.0  # rad, east positive
+    magnetic_variation: float | None = None
     description: str = ""
-
-    _KEYS = ("name", "description", "time", "magnetic_variation_deg", "channels")
+    aircraft_type: str | None = None
+    runway_heading: float | None = None
+    field_elevation: float | None = None
+    touchdown_time: float | None = None
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, where: str = "mapping") -> "FDRMapping":
-        """Build from a parsed YAML mapping; unknown keys, channels and units are errors."""
-        _require_type(where, "mapping", data, dict, "a mapping with keys name, time, channels")
-        _reject_unknown(where, data, cls._KEYS)
-        for key in ("name", "time", "channels"):
-            if key not in data:
-                raise ValueError(f"{where}: missing key {key!r}")
-        name = _require_type(where, "name", data["name"], str, "a string")
-        time = _require_type(where, "time", data["time"], dict, "a mapping {column, unit}")
-        _reject_unknown(f"{where}: time", time, ("column", "unit"))
-        time_column = _require_type(where, "time.column", time.get("column"), str, "a column name")
-        time_unit = _require_type(where, "time.unit", time.get("unit", "s"), str, "a unit name")
-        if units.si_unit(time_unit, where=f"{where}: time.unit") != "s":
-            raise ValueError(f"{where}: time.unit {time_unit!r} is not a unit of time")
-        variation = _require_type(
-            where, "magnetic_variation_deg", data.get("magnetic_variation_deg", 0.0), (int, float), "a number [deg]"
-        )
-        raw_channels = _require_type(where, "channels", data["channels"], dict, "a mapping channel -> entry")
-        unknown = sorted(set(raw_channels) - set(_SPECS))
+        """Build from a parsed YAML mapping; unknown keys, wrong types, unknown channels and units
+        are :class:`~neurofuzzy.config.ConfigError` naming ``where`` and the key path."""
+        try:
+            spec = from_mapping(_MappingFile, data, "")
+        except ConfigError as exc:
+            raise type(exc)(f"{where}: {exc}") from exc
+        if units.si_unit(spec.time.unit, where=f"{where}: time.unit") != "s":
+            raise ConfigError(f"{where}: time.unit {spec.time.unit!r} is not a unit of time")
+        unknown = sorted(set(spec.channels) - set(_SPECS))
         if unknown:
-            raise ValueError(f"{where}: unknown channel(s) {unknown}; canonical channels: {list(_SPECS)}")
-        channels = {}
-        for ch_name, entry in raw_channels.items():
-            cm = ChannelMapping.from_dict(ch_name, entry, where=where)
-            si = units.si_unit(cm.unit, where=f"{where}: channels.{ch_name}.unit")
-            expected = "-" if cm.airspeed == "mach" else _SPECS[ch_name].si
-            if si != expected:
-                raise ValueError(
-                    f"{where}: channels.{ch_name}.unit {cm.unit!r} converts to {si}, expected a unit of {expected}"
-                )
-            channels[ch_name] = cm
-        if "V_a" in channels and channels["V_a"].airspeed != "tas":
+            raise ConfigError(f"{where}: channels: unknown channel(s) {unknown}; canonical channels: {list(_SPECS)}")
+        channels = {
+            name: ChannelMapping._from_entry(name, entry, f"{where}: channels.{name}")
+            for name, entry in spec.channels.items()
+        }
+        if "V_a" in channels:
             kind = channels["V_a"].airspeed
-            missing = [c for c in _AIRSPEED_NEEDS[kind] if c not in channels]
-            if missing:
-                raise ValueError(f"{where}: V_a from {kind.upper()} needs channel(s) {missing} in the mapping")
+            if kind == "mach" and "T_s" not in channels:
+                raise ConfigError(f"{where}: channels.V_a: V_a from MACH needs channel(s) ['T_s'] in the mapping")
+            if kind == "cas":
+                missing = (["T_s"] if "T_s" not in channels else []) + (
+                    [] if any(c in channels for c in _PRESSURE_ALTITUDE_SOURCES)
+                    else ["h_p (or h_radio with a field elevation, or h_gps)"])
+                if missing:
+                    raise ConfigError(f"{where}: channels.V_a: V_a from CAS needs channel(s) {missing} in the mapping")
+        variation = None if spec.magnetic_variation_deg is None else spec.magnetic_variation_deg * _RAD_PER_DEG
+        heading = spec.runway.heading_deg
+        if heading is not None and spec.runway.heading_reference == "magnetic":
+            if variation is None:
+                raise ConfigError(
+                    f"{where}: runway.heading_reference 'magnetic' needs magnetic_variation_deg (true = magnetic + variation)"
+                )
+            heading = heading + spec.magnetic_variation_deg
         return cls(
-            name=name,
-            time_column=time_column,
+            name=spec.name,
+            time_column=spec.time.column,
             channels=channels,
-            time_unit=time_unit,
-            magnetic_variation=float(variation) * _DEG,
-            description=str(data.get("description", "")),
+            time_unit=spec.time.unit,
+            magnetic_variation=variation,
+            description=spec.description,
+            aircraft_type=spec.aircraft_type,
+            runway_heading=None if heading is None else math.radians(heading % 360.0),
+            field_elevation=None if spec.runway.field_elevation_ft is None else units.to_si(
+                spec.runway.field_elevation_ft, "ft").item(),
+            touchdown_time=spec.touchdown_time_s,
         )
 
 
 def load_mapping(mapping: str | Path | Mapping[str, Any] | FDRMapping) -> FDRMapping:
     """An :class:`FDRMapping` from a built-in name (``"neurofuzzy"``, ``"a330"``), a YAML path, a
-    dict, or an :class:`FDRMapping` (returned as is)."""
+    dict, or an :class:`FDRMapping` (returned as is).
+
+    Raises:
+        ValueError: an unknown built-in name (listing them). FileNotFoundError: no such file.
+        ConfigError: invalid YAML, unknown keys, wrong types, unknown channels or units (naming
+        the file and the key path).
+    """
     if isinstance(mapping, FDRMapping):
         return mapping
     if isinstance(mapping, Mapping):
         return FDRMapping.from_dict(mapping)
+    if not isinstance(mapping, (str, Path)):
+        raise TypeError(f"mapping must be a built-in name, a YAML path, a dict or an FDRMapping, got {mapping!r}")
     path = Path(mapping)
     if not path.suffix:
         path = MAPPING_DIR / f"{mapping}.yaml"
@@ -369,9 +450,7 @@ def load_mapping(mapping: str | Path | Mapping[str, Any] | FDRMapping) -> FDRMap
             raise ValueError(f"unknown FDR mapping {str(mapping)!r}; built-in: {builtin}, or a YAML path")
     if not path.is_file():
         raise FileNotFoundError(f"FDR mapping file {path} does not exist")
-    with open(path) as fh:
-        data = yaml.safe_load(fh)
-    return FDRMapping.from_dict(data, where=str(path))
+    return FDRMapping.from_dict(read_yaml(path, "FDR mapping"), where=str(path))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -394,7 +473,7 @@ class ValidationConfig:
     """
 
     gap_periods: float = 3.0
-    out_of_range: str = "error"
+    out_of_range: Literal["error", "warn"] = "error"
     flatline_min_samples: int = 20
 
     def __post_init__(self):
@@ -409,9 +488,8 @@ class ValidationConfig:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "ValidationConfig":
-        """Build from a dict; unknown keys name the key."""
-        _reject_unknown("ValidationConfig", data, tuple(f.name for f in fields(cls)))
-        return cls(**data)
+        """Build from a dict (:func:`neurofuzzy.config.from_mapping`); unknown keys name the key."""
+        return from_mapping(cls, data, "ValidationConfig")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -419,9 +497,62 @@ class ValidationConfig:
 # ----------------------------------------------------------------------------------------------
 
 
+def _duplicated(columns, where: str) -> None:
+    seen: dict[str, int] = {}
+    for i, name in enumerate(columns):
+        if name in seen:
+            raise ValueError(
+                f"{where}: column name {name!r} appears twice (columns {seen[name] + 1} and {i + 1} of the "
+                "header); each column needs its own name"
+            )
+        seen[name] = i
+
+
+def _field_counts(text: str, first_line: int) -> list[tuple[int, int]]:
+    """``(file line number, number of fields)`` of every non-blank line of ``text``, whose first
+    line is line ``first_line`` of the file (1-based)."""
+    lines = text.split("\n")
+    if '"' in text:  # quoted fields may hold commas: let the csv module split them
+        counts = [len(row) for row in csv.reader(io.StringIO(text))]
+        numbers = [first_line + i for i, line in enumerate(lines) if line.strip()]
+        return list(zip(numbers, counts))
+    return [(first_line + i, line.count(",") + 1) for i, line in enumerate(lines) if line.strip()]
+
+
+def _short_rows(text: str, first_line: int, where: str) -> bool:
+    """Check the field count of every row against the header's. A short last row (a truncated
+    file) is reported with a DataWarning; returns True when the table's last row must be left out.
+    A short row elsewhere is an error (pandas would fill it with NaN)."""
+    counts = _field_counts(text, first_line)
+    if len(counts) < 2:
+        return False
+    expected = counts[0][1]
+    short = [(line, n) for line, n in counts[1:] if n < expected]
+    if not short:
+        return False
+    last_line = counts[-1][0]
+    inside = [(line, n) for line, n in short if line != last_line]
+    if inside:
+        listed = ", ".join(f"line {line} ({n} fields)" for line, n in inside[:5])
+        more = f" and {len(inside) - 5} more" if len(inside) > 5 else ""
+        raise ValueError(
+            f"{where}: {len(inside)} row(s) with fewer fields than the header's {expected}: {listed}{more}; "
+            "every row needs a value or NaN in every column"
+        )
+    line, n = short[-1]
+    warnings.warn(
+        f"{where}: line {line} (the last) has {n} of the header's {expected} fields: a truncated file; "
+        "that row is left out",
+        DataWarning,
+        stacklevel=4,
+    )
+    return True
+
+
 def _read_table(source: str | Path | pd.DataFrame) -> tuple[pd.DataFrame, dict[str, Any], str]:
     """The raw table, the meta it carries and a name for messages."""
     if isinstance(source, pd.DataFrame):
+        _duplicated(list(source.columns), "<DataFrame>")
         return source, dict(source.attrs), "<DataFrame>"
     path = Path(source)
     if not path.exists():
@@ -431,12 +562,15 @@ def _read_table(source: str | Path | pd.DataFrame) -> tuple[pd.DataFrame, dict[s
     meta: dict[str, Any] = {}
     skip = 0
     try:
-        with open(path, encoding="utf-8") as fh:
-            first = fh.readline()
-        if first.startswith(_META_PREFIX):
+        text = path.read_text(encoding="utf-8")
+        if text.startswith(_META_PREFIX):
+            first, _, text = text.partition("\n")
             meta = json.loads(first[len(_META_PREFIX):])
             skip = 1
-        table = pd.read_csv(path, skiprows=skip, encoding="utf-8", low_memory=False)
+        header = next(csv.reader(io.StringIO(text.partition("\n")[0])), [])
+        _duplicated(header, f"FDR file {path}")
+        truncated = _short_rows(text, skip + 1, f"FDR file {path}")
+        table = pd.read_csv(io.StringIO(text), encoding="utf-8", low_memory=False)
     except (UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError, json.JSONDecodeError) as exc:
         raise ValueError(f"FDR file {path} is not a readable CSV table: {exc}") from None
     if table.shape[1] < 2:
@@ -444,6 +578,8 @@ def _read_table(source: str | Path | pd.DataFrame) -> tuple[pd.DataFrame, dict[s
             f"FDR file {path} is not a CSV FDR table: found {table.shape[1]} column(s), "
             "expected a time column and channel columns separated by commas"
         )
+    if truncated:
+        table = table.iloc[:-1]
     return table, meta, str(path)
 
 
@@ -481,16 +617,28 @@ def _samples(t: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return t[keep], values[keep]
 
 
-def _align(t1, v1, t2, v2):
-    """Second series linearly interpolated at the first's times within the second's span."""
-    inside = (t1 >= t2[0]) & (t1 <= t2[-1])
-    return t1[inside], v1[inside], np.interp(t1[inside], t2, v2)
+def _rate(ts: np.ndarray) -> float:
+    return 1.0 / float(np.median(np.diff(ts))) if len(ts) > 1 else float("nan")
+
+
+def _interpolate(t: np.ndarray, ts: np.ndarray, vs: np.ndarray, gap_periods: float):
+    """``vs`` (samples at ``ts``) linearly interpolated at ``t`` ``(n,)``, and the mask ``(n,)`` of
+    the instants where that is an interpolation: inside the samples' span and not across a gap of
+    more than ``gap_periods`` of their sample periods."""
+    inside = (t >= ts[0]) & (t <= ts[-1])
+    if len(ts) < 2:
+        return np.full(t.shape, vs[0] if len(vs) else np.nan), inside
+    max_gap = gap_periods / _rate(ts)
+    j = np.clip(np.searchsorted(ts, t, side="right"), 1, len(ts) - 1)  # ts[j - 1] <= t <= ts[j]
+    bridged = (ts[j] - ts[j - 1] <= max_gap) | (ts[j - 1] == t) | (ts[j] == t)
+    return np.interp(t, ts, vs), inside & bridged
 
 
 def _channel_samples(
-    table: pd.DataFrame, t: np.ndarray, name: str, cm: ChannelMapping, where: str
+    table: pd.DataFrame, t: np.ndarray, name: str, cm: ChannelMapping, where: str, gap_periods: float
 ) -> tuple[np.ndarray, np.ndarray, str]:
-    """Sample times [s], SI values and a source description of one mapped channel."""
+    """Sample times [s], values (file unit, or SI where the unit converts) and a source
+    description of one mapped channel."""
     series = [_samples(t, cm.scale * _numeric(table, c, where) + cm.offset) for c in cm.columns]
     for column, (ts, _) in zip(cm.columns, series):
         if len(ts) == 0:
@@ -500,12 +648,13 @@ def _channel_samples(
         source = f"{cm.columns[0]} [{cm.unit}]"
     else:
         (t1, v1), (t2, v2) = series
-        ts, a, b = _align(t1, v1, t2, v2)
+        b, formed = _interpolate(t1, t2, v2, gap_periods)
+        ts, a, b = t1[formed], v1[formed], b[formed]
         if len(ts) == 0:
             raise _NoSamples(f"columns {list(cm.columns)} do not overlap in time")
         # mean of a left/right pair, or (first - second)/2 of a differential pair
         vs = 0.5 * (a + b) if cm.combine == "mean" else 0.5 * (a - b)
-        source = f"{cm.combine}({cm.columns[0]}, {cm.columns[1]} interpolated) [{cm.unit}]"
+        source = f"{cm.combine}({cm.columns[0]}, {cm.columns[1]} interpolated linearly) [{cm.unit}]"
     if cm.scale != 1.0 or cm.offset != 0.0:
         source += f" x {cm.scale:g} + {cm.offset:g}"
     return ts, units.to_si(vs, cm.unit, where=f"{where}: channel {name}"), source
@@ -513,10 +662,6 @@ def _channel_samples(
 
 class _NoSamples(Exception):
     """A mapped channel whose columns hold no usable samples."""
-
-
-def _rate(ts: np.ndarray) -> float:
-    return 1.0 / float(np.median(np.diff(ts))) if len(ts) > 1 else float("nan")
 
 
 def _check_range(ch: Channel, config: ValidationConfig, where: str):
@@ -584,20 +729,114 @@ def _detect_mapping(table: pd.DataFrame, meta: Mapping[str, Any], where: str) ->
     )
 
 
-def _true_airspeed(raw: Channel, kind: str, channels: Mapping[str, Channel]) -> Channel:
-    """V_a (TAS) from CAS or Mach at the raw sample times within the span of the channels used."""
-    needs = [channels[n] for n in _AIRSPEED_NEEDS[kind]]
-    inside = (raw.t >= max(c.t[0] for c in needs)) & (raw.t <= min(c.t[-1] for c in needs))
-    t = raw.t[inside]
-    t_s = np.interp(t, channels["T_s"].t, channels["T_s"].values)
+def _true_airspeed(raw: Channel, kind: str, channels: Mapping[str, Channel], gap_periods: float) -> Channel:
+    """V_a (TAS) from CAS or Mach at the raw sample times where the channels it needs (linearly
+    interpolated to them) have samples around."""
+    formed = np.ones(len(raw), dtype=bool)
+    at = {}
+    for name in ("h_p", "T_s") if kind == "cas" else ("T_s",):
+        at[name], ok = _interpolate(raw.t, channels[name].t, channels[name].values, gap_periods)
+        formed &= ok
+    t = raw.t[formed]
     if kind == "cas":
-        tas = tas_from_cas(raw.values[inside], np.interp(t, channels["h_p"].t, channels["h_p"].values), t_s)
-        source = f"TAS from CAS {raw.source}, h_p and T_s interpolated"
+        tas = tas_from_cas(raw.values[formed], at["h_p"][formed], at["T_s"][formed])
+        source = f"TAS from CAS {raw.source}, h_p and T_s interpolated linearly"
     else:
         # V = M a(T_s)
-        tas = raw.values[inside] * speed_of_sound(t_s)
-        source = f"TAS = Mach {raw.source} x a(T_s), T_s interpolated"
+        tas = raw.values[formed] * speed_of_sound(at["T_s"][formed])
+        source = f"TAS = Mach {raw.source} x a(T_s), T_s interpolated linearly"
     return Channel("V_a", t, tas, "m/s", _rate(t), source)
+
+
+def _gps_pairs(channels: dict[str, Channel], gap_periods: float) -> None:
+    """Longitude linearly interpolated to the latitude's instants (in place), so that each GPS
+    fix is a (lat, lon) pair; latitudes outside the longitude's span or gaps are left out."""
+    if "lat" not in channels or "lon" not in channels:
+        return
+    lat, lon = channels["lat"], channels["lon"]
+    if np.array_equal(lat.t, lon.t):
+        return
+    # interpolate the unwrapped longitude, then wrap back to the recorded convention
+    values, formed = _interpolate(lat.t, lon.t, np.unwrap(lon.values), gap_periods)
+    if lon.values.min() < 0.0 or lon.values.max() <= math.pi:
+        values = np.angle(np.exp(1j * values))
+    else:
+        values = np.mod(values, 2.0 * math.pi)
+    t = lat.t[formed]
+    channels["lat"] = Channel("lat", t, lat.values[formed], lat.unit, _rate(t), lat.source)
+    channels["lon"] = Channel(
+        "lon", t, values[formed], lon.unit, _rate(t), f"{lon.source} interpolated linearly to the lat instants"
+    )
+
+
+def _pressure_altitude(channels: dict[str, Channel], field_elevation: float | None,
+                       gap_periods: float, where: str) -> None:
+    """With no recorded ``h_p``: h_p = field elevation + radio height, and the GPS height where the
+    radio height has no samples (in place, with a DataWarning saying so)."""
+    if "h_p" in channels:
+        return
+    radio = channels.get("h_radio") if field_elevation is not None else None
+    gps = channels.get("h_gps")
+    if radio is None and gps is None:
+        if "h_radio" in channels:
+            warnings.warn(
+                f"{where}: no pressure altitude h_p and no field elevation: give runway.field_elevation_ft "
+                "in the mapping or field_elevation_ft= (--field-elevation) to form h_p from the radio height; "
+                "without it the density comes from a sea-level ISA",
+                DataWarning, stacklevel=3,
+            )
+        return
+    parts, times, values = [], [], []
+    if radio is not None:
+        times.append(radio.t)
+        values.append(radio.values + field_elevation)
+        parts.append(f"field elevation {field_elevation / units.FOOT:.0f} ft + radio height ({len(radio)} samples)")
+    if gps is not None:
+        use = np.ones(len(gps), dtype=bool)
+        if radio is not None:
+            _, covered = _interpolate(gps.t, radio.t, radio.values, gap_periods)
+            use = ~covered
+        if use.any():
+            times.append(gps.t[use])
+            values.append(gps.values[use])
+            parts.append(f"GPS height ({int(use.sum())} samples{' where the radio height has none' if radio else ''})")
+    t = np.concatenate(times)
+    order = np.argsort(t, kind="stable")
+    t, v = t[order], np.concatenate(values)[order]
+    source = "derived: " + " and ".join(parts) + ", geometric height as ISA pressure altitude"
+    channels["h_p"] = Channel("h_p", t, v, "m", _rate(t), source)
+    warnings.warn(
+        f"{where}: no pressure altitude h_p recorded: h_p = {' and '.join(parts)} (geometric height taken as "
+        "the ISA pressure altitude: a sea-level pressure 10 hPa off the standard moves it by 83 m, 0.8 % of the "
+        "density)",
+        DataWarning, stacklevel=3,
+    )
+
+
+def _number(key: str, value, lo: float = -math.inf, hi: float = math.inf) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not math.isfinite(value):
+        raise TypeError(f"read_fdr: {key} must be a finite number or None, got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"read_fdr: {key} = {value!r} is outside [{lo:g}, {hi:g}]")
+    return float(value)
+
+
+_FACTS = ("aircraft_type", "runway_heading", "field_elevation", "magnetic_variation", "touchdown_time")
+
+
+def _facts(file_meta: Mapping[str, Any], mapping: FDRMapping, arguments: Mapping[str, Any]):
+    """The flight's facts (SI) and where each came from: the argument, else the mapping, else the
+    file's own meta; keys absent where nobody says."""
+    facts, provenance = {}, {}
+    for key in _FACTS:
+        for origin, value in (("argument", arguments.get(key)), ("mapping", getattr(mapping, key)),
+                              ("file", file_meta.get(key))):
+            if value is not None:
+                facts[key], provenance[key] = value, origin
+                break
+    return facts, provenance
 
 
 def read_fdr(
@@ -605,6 +844,13 @@ def read_fdr(
     mapping: str | Path | Mapping[str, Any] | FDRMapping | None = None,
     *,
     validation: ValidationConfig | None = None,
+    aircraft=None,
+    aircraft_type: str | None = None,
+    runway_heading_deg: float | None = None,
+    field_elevation_ft: float | None = None,
+    magnetic_variation_deg: float | None = None,
+    touchdown_time_s: float | None = None,
+    allow_aircraft_mismatch: bool = False,
 ) -> FDRRecord:
     """Read and validate an FDR table.
 
@@ -614,27 +860,60 @@ def read_fdr(
         mapping: a built-in mapping name (``"neurofuzzy"``, ``"a330"``), a YAML path, a dict or an
             :class:`FDRMapping`; ``None`` detects the project's own format.
         validation: checks to apply (default :class:`ValidationConfig()`).
+        aircraft: an aircraft config (:func:`~neurofuzzy.flight.aircraft.load_aircraft`): its
+            ``flap_table`` maps a ``lookup: flap_table`` flap channel, and its type is checked
+            against the record's (:func:`~neurofuzzy.flight.aircraft.check_aircraft_type`).
+            ``None``: no check (a flap lookup then is an error).
+        aircraft_type, runway_heading_deg (true), field_elevation_ft, magnetic_variation_deg
+            (east positive), touchdown_time_s (on the file's time axis): facts about the flight;
+            each replaces the mapping's, which replaces the file's own meta.
+        allow_aircraft_mismatch: a type mismatch is a DataWarning instead of an error.
 
     Returns:
         :class:`FDRRecord` with channels in SI units at their own sample times, ``record.time``
-        the file's time grid ``(T,)`` and ``record.meta`` (``source``, ``mapping``,
-        ``magnetic_variation`` [rad], ``runway_heading`` [rad] and ``touchdown_time`` [s] where
-        the file carries them).
+        the file's time grid ``(T,)`` and ``record.meta``: ``source``, ``mapping`` and, where known,
+        ``aircraft_type``, ``runway_heading`` [rad], ``field_elevation`` [m], ``magnetic_variation``
+        [rad], ``touchdown_time`` [s], with ``provenance`` (``"argument"``, ``"mapping"`` or
+        ``"file"`` for each), and ``aircraft_check`` (the result of the type check) with an aircraft.
 
     Raises:
         FileNotFoundError: the file does not exist.
-        ValueError: not a CSV; missing time column, empty/duplicated/decreasing times; missing
-            mandatory channels (the message lists them and the optional ones); non-numeric cells;
-            unknown units; values outside physical ranges (unless ``out_of_range="warn"``).
+        ValueError: not a CSV; a column name twice; a short row inside the file; missing time
+            column, empty/duplicated/decreasing times; missing mandatory channels (the message
+            lists them and the optional ones); non-numeric cells; unknown units; values outside
+            physical ranges (unless ``out_of_range="warn"``); a magnetic heading without a
+            magnetic variation; a flap lookup without a flap table, or outside it; V_a from CAS
+            without a pressure altitude; a touchdown time outside the record; an aircraft type
+            mismatch (unless allowed). TypeError: a non-numeric fact.
 
     Warns:
         DataWarning: flat-lined channels, gaps, optional channels the mapping names but the file
-        does not hold (each message names the channel and the times).
+        does not hold, a truncated last line (left out), a pressure altitude derived from the
+        radio or GPS height (each message names the channel and the times).
     """
     config = validation or ValidationConfig()
+    arguments = {
+        "aircraft_type": aircraft_type,
+        "runway_heading": None if runway_heading_deg is None else math.radians(
+            _number("runway_heading_deg", runway_heading_deg) % 360.0),
+        "field_elevation": None if field_elevation_ft is None else units.to_si(
+            _number("field_elevation_ft", field_elevation_ft, -2000.0, 16000.0), "ft").item(),
+        "magnetic_variation": None if magnetic_variation_deg is None else math.radians(
+            _number("magnetic_variation_deg", magnetic_variation_deg, -180.0, 180.0)),
+        "touchdown_time": _number("touchdown_time_s", touchdown_time_s),
+    }
+    if aircraft_type is not None and not (isinstance(aircraft_type, str) and aircraft_type.strip()):
+        raise TypeError(f"read_fdr: aircraft_type must be a non-empty string or None, got {aircraft_type!r}")
     table, file_meta, where = _read_table(path_or_frame)
     mapping = _detect_mapping(table, file_meta, where) if mapping is None else load_mapping(mapping)
     grid = _time_grid(table, mapping, where)
+    facts, provenance = _facts(file_meta, mapping, arguments)
+    touchdown = facts.get("touchdown_time")
+    if touchdown is not None and not grid[0] <= touchdown <= grid[-1]:
+        raise ValueError(
+            f"{where}: touchdown time {touchdown:.6g} s ({provenance['touchdown_time']}) is outside the "
+            f"record's time span {grid[0]:.6g}..{grid[-1]:.6g} s"
+        )
 
     samples: dict[str, tuple[np.ndarray, np.ndarray, str]] = {}
     missing: list[str] = []
@@ -643,7 +922,7 @@ def read_fdr(
         problem = f"column(s) {absent} not in the file" if absent else None
         if problem is None:
             try:
-                samples[name] = _channel_samples(table, grid, name, cm, where)
+                samples[name] = _channel_samples(table, grid, name, cm, where, config.gap_periods)
             except _NoSamples as exc:
                 problem = str(exc)
         if problem is None:
@@ -659,20 +938,42 @@ def read_fdr(
             f"Mandatory: {', '.join(MANDATORY_CHANNELS)}. Optional: {', '.join(OPTIONAL_CHANNELS)}"
         )
 
+    ac = load_aircraft(aircraft) if aircraft is not None else None
     channels: dict[str, Channel] = {}
     for name, (ts, vs, source) in samples.items():
         cm = mapping.channels[name]
         if cm.heading == "magnetic":
+            variation = facts.get("magnetic_variation")
+            if variation is None:
+                raise ValueError(
+                    f"{where}: channel psi is a magnetic heading (mapping {mapping.name}) but the magnetic "
+                    "variation is unknown: give magnetic_variation_deg in the mapping or as an argument"
+                )
             # true heading = magnetic heading + magnetic variation (east positive)
-            vs = np.mod(vs + mapping.magnetic_variation, 2.0 * math.pi)
-            source += f" + magnetic variation {mapping.magnetic_variation / _DEG:g} deg"
+            vs = np.mod(vs + variation, 2.0 * math.pi)
+            source += f" + magnetic variation {math.degrees(variation):g} deg"
+        if cm.lookup == "flap_table":
+            if ac is None:
+                raise ValueError(
+                    f"{where}: channel df ({source}) is read through the aircraft's flap_table: pass aircraft="
+                )
+            try:
+                vs = ac.flap_angle(vs)
+            except ValueError as exc:
+                raise ValueError(f"{where}: channel df ({source}): {exc}") from None
+            source += f" through the flap_table of {ac.name}"
         channels[name] = Channel(name, ts, vs, _SPECS[name].si, _rate(ts), source)
+    _gps_pairs(channels, config.gap_periods)
+    _pressure_altitude(channels, facts.get("field_elevation"), config.gap_periods, where)
     kind = mapping.channels["V_a"].airspeed
     if kind != "tas":
-        absent = [n for n in _AIRSPEED_NEEDS[kind] if n not in channels]
+        absent = [n for n in ("h_p", "T_s")[kind == "mach":] if n not in channels]
         if absent:
-            raise ValueError(f"{where}: V_a from {kind.upper()} needs channel(s) {absent}, which the file lacks")
-        channels["V_a"] = _true_airspeed(channels["V_a"], kind, channels)
+            raise ValueError(
+                f"{where}: V_a from {kind.upper()} needs channel(s) {absent}, which the record lacks"
+                + (" (h_p: recorded, or the radio height with a field elevation, or h_gps)" if "h_p" in absent else "")
+            )
+        channels["V_a"] = _true_airspeed(channels["V_a"], kind, channels, config.gap_periods)
 
     for ch in channels.values():
         if len(ch) < 2 and _SPECS[ch.name].mandatory:
@@ -681,9 +982,12 @@ def read_fdr(
         _check_flatline(ch, config, where)
         _check_gaps(ch, grid, config, where)
 
-    meta = {k: v for k, v in file_meta.items() if k != "format"}
-    meta.update(source=where, mapping=mapping.name, magnetic_variation=mapping.magnetic_variation)
-    return FDRRecord(channels, meta, grid)
+    meta = {k: v for k, v in file_meta.items() if k not in ("format", *_FACTS, "provenance")}
+    meta.update(source=where, mapping=mapping.name, **facts, provenance=provenance)
+    record = FDRRecord(channels, meta, grid)
+    if ac is not None:
+        record.meta["aircraft_check"] = check_aircraft_type(record, ac, allow_mismatch=allow_aircraft_mismatch)
+    return record
 
 
 # ----------------------------------------------------------------------------------------------
@@ -712,7 +1016,10 @@ def write_fdr(fdr_table: pd.DataFrame, path: str | Path) -> Path:
 
     The first line is ``# neurofuzzy-fdr {json}`` with ``fdr_table.attrs`` (runway heading,
     touchdown time, scenario, recorder config, ...), then the header and rows; missing samples are
-    written ``NaN`` like decoded recordings. :func:`read_fdr` reads it back with the same values.
+    written ``NaN`` like decoded recordings. The time column (``t_s``, the project's own mapping's)
+    is written with the shortest decimal form that reads back to the same double, so its times
+    stay exactly on their grid at any magnitude; the other columns with 10 significant digits.
+    :func:`read_fdr` reads it back with the same values.
 
     Returns the path written.
     """
@@ -722,7 +1029,13 @@ def write_fdr(fdr_table: pd.DataFrame, path: str | Path) -> Path:
     if not path.parent.is_dir():
         raise FileNotFoundError(f"write_fdr: folder {path.parent} does not exist")
     meta = _json_meta(fdr_table.attrs)
+    table = fdr_table
+    time_column = load_mapping("neurofuzzy").time_column
+    if time_column in table.columns:
+        table = table.copy()
+        # repr of a float: the shortest string that parses back to the same double
+        table[time_column] = [repr(float(x)) if np.isfinite(x) else "NaN" for x in fdr_table[time_column]]
     with open(path, "w", encoding="utf-8", newline="") as fh:
         fh.write(_META_PREFIX + json.dumps(meta) + "\n")
-        fdr_table.to_csv(fh, index=False, na_rep="NaN", float_format="%.10g")
+        table.to_csv(fh, index=False, na_rep="NaN", float_format="%.10g")
     return path

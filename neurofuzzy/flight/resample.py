@@ -20,10 +20,31 @@ from scipy.interpolate import PchipInterpolator
 
 from neurofuzzy.errors import DataWarning
 
-__all__ = ["resample", "uniform_grid"]
+__all__ = ["resample", "uniform_grid", "time_tolerance", "is_uniform"]
 
 # Default gap limit: this many median sample intervals of the channel.
 _GAP_INTERVALS = 2.5
+
+
+def time_tolerance(times, step: float) -> float:
+    """How far [s] times of a uniform grid of ``step`` [s] may stray from it and still count as on
+    it: 1e-6 of the step (clock jitter a recorder does not have) plus the rounding of times of this
+    magnitude written with 10 significant digits (2e-9 of the largest |t|: 2 us at 1000 s).
+    Files written by an older :func:`~neurofuzzy.flight.fdr.write_fdr` (``%.10g``) hold such times."""
+    t = np.asarray(times, dtype=float)
+    magnitude = float(np.max(np.abs(t))) if t.size else 0.0
+    return 1e-6 * abs(step) + 2e-9 * magnitude + 1e-12
+
+
+def is_uniform(times) -> bool:
+    """Whether ``times`` ``(N,)`` [s] (N >= 2, increasing) are a uniform grid within
+    :func:`time_tolerance` of their mean step."""
+    t = np.asarray(times, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        return False
+    steps = np.diff(t)
+    step = (t[-1] - t[0]) / (t.size - 1)
+    return bool(step > 0 and np.all(np.abs(steps - step) <= time_tolerance(t, step)))
 
 
 def uniform_grid(start: float, stop: float, rate: float) -> np.ndarray:
