@@ -21,6 +21,15 @@ best weights back. ``checkpoint(state)`` receives a snapshot of plain tensors an
 (``torch.save``-able, loadable with ``weights_only=True``); ``resume=state`` continues it so that
 the resumed fit reaches the same weights as an uninterrupted one (the global torch RNG, which
 dropout draws from, is part of the state and is restored).
+
+A fit that diverges raises ``FitDivergedError`` (a ``ValueError``) at the iteration it happens,
+before that iteration's checkpoint, and gives the model its starting weights back: a NaN or
+infinite training loss or parameter, or a training loss above ``1e4`` times the larger of its value
+before the first step and the target's variance (the loss of predicting the mean). Measured on
+a 2-input FFNN (8 tanh units) and a 3 x 3 FLM with learnable peaks, 100 full-batch Adam
+iterations: lr <= 0.1 never rose above the start; lr 1 and 10 peaked at 10 to 1800 times the
+start and recovered; lr >= 100 peaked at 2e5 to 1e15 times and ended with R^2 from -0.2 to
+-2e13. A fit that ends with a negative training R^2 (worse than the mean) warns ``FitWarning``.
 """
 
 from __future__ import annotations
@@ -28,6 +37,7 @@ from __future__ import annotations
 import copy
 import math
 import time
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
@@ -35,9 +45,10 @@ import torch
 from torch import nn
 from torch.func import functional_call, jacrev, vmap
 
+from neurofuzzy.errors import FitWarning
 from neurofuzzy.metrics import mse, r2_score
 
-__all__ = ["FitResult", "fit_iterative", "CHECKPOINT_VERSION"]
+__all__ = ["FitResult", "FitDivergedError", "fit_iterative", "CHECKPOINT_VERSION"]
 
 CHECKPOINT_VERSION = 1
 
@@ -49,6 +60,25 @@ _JACOBIAN_BLOCK_ROWS = 256
 _LBFGS_LINE_SEARCH_EVALUATIONS = 25
 # Damping increases tried in one Levenberg-Marquardt iteration before it is declared converged.
 _LM_MAX_TRIALS = 30
+# A training loss this many times max(loss before the first step, var(y)) is a divergence.
+_DIVERGENCE_FACTOR = 1e4
+
+
+class FitDivergedError(ValueError):
+    """An iterative fit diverged: non-finite loss or parameters, or a loss blown far above its start.
+
+    ``method``, ``iteration``, ``lr`` (the step size used), ``reason`` (what was seen),
+    ``suggested_lr`` (a smaller step size to try: the method's default, or a tenth of ``lr``
+    when that is already at most the default).
+    """
+
+    def __init__(self, method: str, iteration: int, lr: float, reason: str, suggested_lr: float):
+        self.method, self.iteration, self.lr = method, iteration, lr
+        self.reason, self.suggested_lr = reason, suggested_lr
+        super().__init__(
+            f"the {method} fit diverged at iteration {iteration}: {reason} (lr={lr:g}); the "
+            f"model has its starting weights back; use a smaller lr, e.g. {suggested_lr:g}"
+        )
 
 
 @dataclass
@@ -394,6 +424,10 @@ def fit_iterative(
 
     Returns:
         ``FitResult``; the model holds the fitted (or, with ``patience``, the best) weights.
+
+    Raises:
+        FitDivergedError: the fit diverged (see the module docstring); the model has the weights
+            it started with.
     """
     if not isinstance(model, nn.Module):
         raise TypeError(f"model must be a torch.nn.Module, got {type(model).__name__}")
@@ -408,10 +442,10 @@ def fit_iterative(
             raise ValueError(f"x_val has {x_val.shape[1]} columns, x has {x.shape[1]}")
     _positive_int(iterations, "iterations")
     lr = _DEFAULT_LR[method] if lr is None else lr
-    if not lr > 0.0:
-        raise ValueError(f"lr must be positive, got {lr!r}")
-    if not weight_decay >= 0.0:
-        raise ValueError(f"weight_decay must be >= 0, got {weight_decay!r}")
+    if not (lr > 0.0 and math.isfinite(lr)):
+        raise ValueError(f"lr must be a positive finite number, got {lr!r}")
+    if not (weight_decay >= 0.0 and math.isfinite(weight_decay)):
+        raise ValueError(f"weight_decay must be a finite number >= 0, got {weight_decay!r}")
     if batch_size is not None:
         _positive_int(batch_size, "batch_size")
         if method != "adam":
@@ -443,7 +477,7 @@ def fit_iterative(
 
     history: list[dict] = []
     best = {"iteration": None, "loss": math.inf, "state": None}
-    since_best, done, seconds_before = 0, 0, 0.0
+    since_best, done, seconds_before, start_loss = 0, 0, 0.0, None
     if resume is not None:
         if resume.get("version") != CHECKPOINT_VERSION or resume.get("method") != method:
             raise ValueError(
@@ -459,12 +493,38 @@ def fit_iterative(
         torch.set_rng_state(resume["rng"])
         if device.type == "cuda":
             torch.cuda.set_rng_state(resume["cuda_rng"], device)
+        start_loss = resume.get("start_loss")
+    if start_loss is None:
+        start_loss = _evaluate(model, 0, x, y, None, None)["loss"]
+    start_state = _snapshot(model.state_dict())
+
+    def diverged(iteration: int, loss: float) -> FitDivergedError | None:
+        """The error of a diverged iteration, or ``None``."""
+        reference = max(start_loss, variance)
+        if not math.isfinite(loss):
+            reason = f"the training loss (MSE) is {loss}"
+        elif not bool(torch.stack([torch.isfinite(p).all() for p in params]).all()):
+            reason = "the parameters are not finite"
+        elif loss > _DIVERGENCE_FACTOR * reference:
+            reason = (
+                f"the training loss (MSE) {loss:.3g} is {loss / reference:.2g} times its start "
+                f"{start_loss:.3g} (or var(y) {variance:.3g})"
+            )
+        else:
+            return None
+        suggested = _DEFAULT_LR[method] if lr > _DEFAULT_LR[method] else lr / 10.0
+        return FitDivergedError(method, iteration, lr, reason, suggested)
 
     started = time.perf_counter()
     stop_reason = "iterations"
     for iteration in range(done + 1, iterations + 1):
         progressed = stepper.step()
         row = _evaluate(model, iteration, x, y, x_val, y_val)
+        error = diverged(iteration, row["loss"])
+        if error is not None:
+            model.load_state_dict(start_state)
+            model.train(was_training)
+            raise error
         history.append(row)
         score = row["loss_val"] if x_val is not None else row["loss"]
         if score < best["loss"]:
@@ -475,9 +535,8 @@ def fit_iterative(
             since_best += 1
         if checkpoint is not None and iteration % checkpoint_every == 0:
             seconds = seconds_before + time.perf_counter() - started
-            checkpoint(
-                _checkpoint_state(method, model, stepper, history, best, since_best, seconds)
-            )
+            state = _checkpoint_state(method, model, stepper, history, best, since_best, seconds)
+            checkpoint({**state, "start_loss": start_loss})
         if callback is not None:
             callback(iteration, dict(row))
         if progress is not None:
@@ -495,6 +554,15 @@ def fit_iterative(
     if patience is not None and best["state"] is not None:
         model.load_state_dict(best["state"])
     model.train(was_training)
+    if variance > 0.0:
+        r2_train = _evaluate(model, len(history), x, y, None, None)["r2_train"]
+        if r2_train < 0.0:
+            warnings.warn(
+                f"the {method} fit ended with training R^2 = {r2_train:.3g} < 0, worse than "
+                f"predicting the target's mean; try another lr (now {lr:g}) or more iterations",
+                FitWarning,
+                stacklevel=2,
+            )
     return FitResult(
         iterations=len(history),
         seconds=seconds_before + time.perf_counter() - started,

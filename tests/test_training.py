@@ -1,13 +1,16 @@
 """fit_iterative: known optima, LM against Adam, early stopping, checkpoint/resume, errors."""
 
 import io
+import math
+import warnings
 
 import pytest
 import torch
 from torch import nn
 
+from neurofuzzy.errors import FitWarning
 from neurofuzzy.flm import FuzzyLogicModel
-from neurofuzzy.training import FitResult, fit_iterative
+from neurofuzzy.training import FitDivergedError, FitResult, fit_iterative
 
 
 def _mlp(seed=1, dropout=0.0, width=12):
@@ -254,5 +257,99 @@ def test_flat_objective_is_converged_not_stuck():
             return x[:, 0] * 0.0 + self.unused.detach()
 
     x, y = _data(20)
-    result = fit_iterative(Constant(), x, y, method="lm", iterations=10)
+    # it predicts 0, worse than the mean of y: the fit says so
+    with pytest.warns(FitWarning, match=r"training R\^2 = -.* < 0, worse than predicting"):
+        result = fit_iterative(Constant(), x, y, method="lm", iterations=10)
     assert result.stop_reason == "converged" and result.iterations == 1
+
+
+# --- divergence -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("lr", [math.inf, math.nan, -1.0, 0.0])
+def test_lr_must_be_positive_and_finite(lr):
+    x, y = _data(20)
+    with pytest.raises(ValueError, match=rf"lr must be a positive finite number, got {lr!r}"):
+        fit_iterative(_mlp(), x, y, lr=lr)
+
+
+@pytest.mark.parametrize("weight_decay", [math.inf, math.nan, -1.0])
+def test_weight_decay_must_be_finite_and_not_negative(weight_decay):
+    x, y = _data(20)
+    with pytest.raises(ValueError, match=r"weight_decay must be a finite number >= 0, got"):
+        fit_iterative(_mlp(), x, y, weight_decay=weight_decay)
+
+
+def test_adam_at_a_huge_lr_raises_at_the_first_iteration_and_restores_the_weights():
+    x, y = _data(100)
+    model = _mlp()
+    start = {k: v.clone() for k, v in model.state_dict().items()}
+    states, rows = [], []
+    with pytest.raises(FitDivergedError, match=r"the adam fit diverged at iteration 1: the training "
+                       r"loss \(MSE\) .* times its start .*\(lr=1e\+06\).*use a smaller lr, e\.g\. "
+                       r"0\.01") as caught:
+        fit_iterative(model, x, y, lr=1e6, iterations=50, checkpoint=states.append,
+                      checkpoint_every=1, callback=lambda i, row: rows.append(row))
+    error = caught.value
+    assert isinstance(error, ValueError)
+    assert (error.method, error.iteration, error.lr, error.suggested_lr) == ("adam", 1, 1e6, 1e-2)
+    # no checkpoint and no callback of the diverged iteration; the weights are the starting ones
+    assert states == [] and rows == []
+    for key, value in model.state_dict().items():
+        assert torch.equal(value, start[key]), key
+
+
+def test_nan_loss_is_a_divergence_with_the_iteration():
+    class Root(nn.Module):
+        """y_hat = sqrt(w) x: a step that takes w below zero gives NaN."""
+
+        def __init__(self):
+            super().__init__()
+            self.w = nn.Parameter(torch.tensor(0.01, dtype=torch.float64))
+
+        def forward(self, x):
+            return torch.sqrt(self.w) * x[:, 0]
+
+    x, _ = _data(50)
+    y = -2.0 * x[:, 0]  # sqrt(w) cannot reach -2: the gradient drives w down, Adam's first step by 1
+    model = Root()
+    with pytest.raises(FitDivergedError, match=r"iteration 1: the training loss \(MSE\) is nan") as caught:
+        fit_iterative(model, x, y, lr=1.0, iterations=5)
+    assert caught.value.suggested_lr == pytest.approx(0.01)
+    assert model.w.item() == 0.01
+
+
+def test_a_recovering_spike_is_not_a_divergence():
+    # Adam at lr 1 on this network rises above its starting loss before it settles (measured
+    # 10x on the issue's FFNN); that is not a divergence.
+    x, y = _data(100)
+    model = _mlp()
+    with torch.no_grad():
+        start = float(((model(x) - y) ** 2).mean())
+    result = fit_iterative(model, x, y, lr=1.0, iterations=60)
+    losses = [row["loss"] for row in result.history]
+    assert max(losses) > start  # the spike the check must tolerate
+    assert losses[-1] < start
+
+
+def test_checkpoint_keeps_the_starting_loss_for_a_resumed_divergence_check():
+    x, y = _data(60)
+    model = _mlp()
+    with torch.no_grad():
+        start = float(((model(x) - y) ** 2).mean())
+    states = []
+    fit_iterative(model, x, y, iterations=4, checkpoint=states.append, checkpoint_every=2)
+    assert [s["start_loss"] for s in states] == [start, start]
+    resumed = fit_iterative(_mlp(), x, y, iterations=8, resume=states[-1])
+    assert resumed.iterations == 8
+
+
+def test_a_fit_ending_worse_than_the_mean_warns():
+    x, y = _data(60)
+    model = _linear_model()
+    y = y + 5.0  # no bias: the model cannot reach the mean in two small steps
+    with pytest.warns(FitWarning, match=r"the adam fit ended with training R\^2 = .* < 0"):
+        fit_iterative(model, x[:, :1].repeat(1, 3), y, lr=1e-3, iterations=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FitWarning)
+        fit_iterative(_mlp(), x, y - 5.0, iterations=50)  # a fit that works is silent
