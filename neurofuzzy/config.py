@@ -29,6 +29,7 @@ __all__ = [
     "ConfigTypeError",
     "from_mapping",
     "to_plain",
+    "onto_defaults",
     "read_yaml",
     "parse_yaml",
     "parse_override",
@@ -151,6 +152,25 @@ def from_mapping(cls, raw, where: str = ""):
     except (TypeError, ValueError) as exc:
         error = ConfigTypeError if isinstance(exc, TypeError) else ConfigError
         raise error(f"{name}: {exc}") from exc
+
+
+def onto_defaults(defaults, raw: Mapping) -> dict:
+    """``raw`` laid over the plain form of the dataclass instance ``defaults``, section by section.
+
+    A key whose default is a dataclass (a section) and whose value is a mapping is merged key by
+    key, so ``--set models.ffnn.fit.iterations=20`` keeps the rest of the FFNN template; any other
+    value (a list, a dict-valued option) replaces the default whole. Unknown keys are kept for
+    :func:`from_mapping` to reject.
+    """
+    merged = to_plain(defaults)
+    names = {f.name for f in dataclasses.fields(defaults)}
+    for key, value in raw.items():
+        default = getattr(defaults, key) if key in names else None
+        if dataclasses.is_dataclass(default) and isinstance(value, Mapping):
+            merged[key] = onto_defaults(default, value)
+        else:
+            merged[key] = value
+    return merged
 
 
 def to_plain(value):

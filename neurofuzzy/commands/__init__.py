@@ -9,5 +9,6 @@ COMMANDS = {
     "simulate": "fly a JSBSim scenario and write fdr.csv, truth.csv, derivatives.csv, meta.json",
     "process": "FDR file -> EKF + RTS smoother -> state, coefficients, Table 2, Figs. 1-3",
     "report": "rebuild report.md/html from the tables and figures of a run folder",
-    "pipeline": "the main job: simulate -> process -> train 12 models -> analyse -> report",
+    "analyse": "the main job on a recorded flight: FDR file -> wind, coefficients, 12 models, analyses, report",
+    "pipeline": "simulate a scenario, then the same analyse, with the truth beside every estimate",
 }

@@ -1,14 +1,26 @@
-"""Console helpers shared by the subcommands: the library warns, the commands print."""
+"""Console helpers shared by the subcommands: the library warns and raises, the commands print.
+
+One warning format (``warning: Category: message``, each distinct one once), numbered steps with
+their wall time, and one error line with exit status 2 for every failure a user can fix.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import sys
+import time
 import warnings
 
+from neurofuzzy.config import ConfigError
 
-def report_warnings(caught, file=sys.stderr) -> None:
-    """Print each distinct warning once, as ``warning: Category: message``."""
+#: The failures a command reports as one line with exit 2: bad files, configs, values, records.
+USER_ERRORS = (ConfigError, ValueError, TypeError, FileNotFoundError, KeyError, PermissionError,
+               IsADirectoryError, NotADirectoryError, FloatingPointError)
+
+
+def report_warnings(caught, file=None) -> None:
+    """Print each distinct warning once, as ``warning: Category: message`` (to stderr by default)."""
+    file = sys.stderr if file is None else file
     seen = set()
     for w in caught:
         text = f"{w.category.__name__}: {w.message}"
@@ -18,7 +30,7 @@ def report_warnings(caught, file=sys.stderr) -> None:
 
 
 @contextlib.contextmanager
-def printed_warnings(file=sys.stderr):
+def printed_warnings(file=None):
     """Collect the warnings of a block and print each distinct one once when it ends."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -26,3 +38,36 @@ def printed_warnings(file=sys.stderr):
             yield caught
         finally:
             report_warnings(caught, file=file)
+
+
+def error_line(command: str, exc: BaseException) -> str:
+    """The one line a failed command prints: ``command: message`` (KeyError's quotes removed)."""
+    message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+    return f"{command}: {message}"
+
+
+class StepPrinter:
+    """Numbered stages on the console, each with its wall time, summary and warnings; the
+    observer that :func:`neurofuzzy.pipeline.analyse` reports its stages to."""
+
+    def __init__(self, n_steps: int, file=None):
+        self.n_steps, self.index, self._file = n_steps, 0, file
+        self.started = time.perf_counter()
+
+    @contextlib.contextmanager
+    def stage(self, name: str, what: str):
+        self.index += 1
+        started = time.perf_counter()
+        print(f"[{self.index}/{self.n_steps}] {what} ...", file=self.file, flush=True)
+        outcome: dict = {}
+        with printed_warnings(file=self.file):
+            yield outcome
+        summary = f". {outcome['summary']}" if outcome.get("summary") else ""
+        print(f"      done in {time.perf_counter() - started:.1f} s{summary}", file=self.file, flush=True)
+
+    @property
+    def file(self):
+        return sys.stdout if self._file is None else self._file
+
+    def total(self) -> float:
+        return time.perf_counter() - self.started

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from neurofuzzy.flight.units import G0  # standard gravity, defined once in units
+
 __all__ = [
     "G0",
     "R_AIR",
@@ -25,7 +27,6 @@ __all__ = [
     "mach_from_tas",
 ]
 
-G0 = 9.80665  # m/s^2
 R_AIR = 287.05287  # J/(kg K)
 GAMMA = 1.4
 T0 = 288.15  # K

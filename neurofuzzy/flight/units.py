@@ -13,11 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["KNOWN_UNITS", "KNOT", "FOOT", "si_unit", "to_si", "from_si"]
+__all__ = ["KNOWN_UNITS", "KNOT", "FOOT", "G0", "RAD_PER_DEG", "DEG_PER_RAD", "si_unit", "to_si", "from_si"]
 
 KNOT = 1852.0 / 3600.0  # m/s per knot (international nautical mile)
 FOOT = 0.3048  # m per foot
-_G0 = 9.80665  # m/s^2 per g (standard gravity)
+G0 = 9.80665  # m/s^2 per g (standard gravity)
+RAD_PER_DEG = math.pi / 180.0  # degrees -> radians: x_rad = x_deg * RAD_PER_DEG
+DEG_PER_RAD = 180.0 / math.pi  # radians -> degrees: x_deg = x_rad * DEG_PER_RAD
 _LB = 0.45359237  # kg per pound
 
 
@@ -47,7 +49,7 @@ _REGISTRY: dict[str, _Unit] = {
     "fpm": _Unit("m/s", FOOT / 60.0),
     # acceleration (specific force)
     "m/s^2": _Unit("m/s^2", 1.0),
-    "g": _Unit("m/s^2", _G0),
+    "g": _Unit("m/s^2", G0),
     # angles and rates
     "rad": _Unit("rad", 1.0),
     "deg": _Unit("rad", math.pi / 180.0),

@@ -1,0 +1,155 @@
+"""``python -m neurofuzzy analyse``: the pipeline config, the stages, the run folder, the layout."""
+
+import json
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from neurofuzzy.__main__ import main
+from neurofuzzy.config import ConfigError
+from neurofuzzy.pipeline.config import DEFAULT_CONFIG, PipelineConfig, config_to_dict, load_pipeline_config
+
+# small ensembles and short FFNN fits: the chain, not the accuracy, is under test here
+FAST = ["--set", "ensembles.flm_members=2", "--set", "ensembles.ffnn_members=2",
+        "--set", "models.ffnn.fit.iterations=20"]
+
+
+def test_the_documented_config_file_is_the_defaults():
+    """configs/pipeline.yaml writes every default out: it loads to the default config, and the
+    resolved config reads back to an equal one."""
+    assert load_pipeline_config(DEFAULT_CONFIG) == PipelineConfig()
+    raw = yaml.safe_load(yaml.safe_dump(config_to_dict(PipelineConfig())))
+    assert load_pipeline_config(raw) == PipelineConfig()
+    # the 1e-6 of a YAML file or a --set is a float in every section, as in a run config
+    ridge = load_pipeline_config(None, ["models.flm.fit.ridge=1e-6"]).models.flm.fit.ridge
+    assert isinstance(ridge, float) and ridge == 1e-6
+
+
+@pytest.mark.parametrize("raw, overrides, message", [
+    ({"compat": {"gate_sigma": "x"}}, [], r"^compat\.gate_sigma: expected float, got 'x'"),
+    ({"record": {"runway_heading": 90}}, [], r"^record\.runway_heading: unknown key"),
+    ({}, ["models.flm.structure.max_mfs=many"], r"^models\.flm\.structure\.max_mfs: expected int"),
+    ({}, ["analysis.hysteresis.k2=[-1]"], r"^analysis\.hysteresis"),
+    ({"models": {"coefficients": {"Cq": "eq1"}}}, [], r"unknown coefficient\(s\) \['Cq'\]"),
+    ({"models": {"coefficients": {"Cm": "eq3"}}}, [], r"coefficients\.Cm: input set 'eq3'"),
+    ({"ensembles": {"flm_members": 1}}, [], r"^ensembles: flm_members: expected at least 2"),
+    ({}, ["compat.gate_sigma="], r"no value after '='"),
+    ({"threads": 0}, [], r"threads"),
+])
+def test_config_errors_name_their_key(raw, overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        load_pipeline_config(raw, overrides)
+
+
+def test_a_config_error_stops_analyse_before_any_stage(tmp_path, capsys):
+    """A bad key is one line naming it, exit 2, and no run folder is made."""
+    fdr = tmp_path / "flight.csv"
+    fdr.write_text("t,x\n0,1\n")
+    status = main(["analyse", str(fdr), "--set", "compat.gate_sigma=x", "--runs-dir", str(tmp_path / "runs")])
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["analyse: compat.gate_sigma: expected float, got 'x'"]
+    assert not (tmp_path / "runs").exists()
+    status = main(["analyse", str(tmp_path / "absent.csv"), "--runs-dir", str(tmp_path / "runs")])
+    assert status == 2 and "absent.csv does not exist" in capsys.readouterr().err
+    taken = tmp_path / "taken"
+    taken.mkdir()
+    (taken / "x").write_text("")
+    assert main(["analyse", str(fdr), "--out", str(taken)]) == 2
+    assert "is not an empty folder" in capsys.readouterr().err
+
+
+def test_a_bad_record_marks_the_run_folder_failed(tmp_path, capsys):
+    fdr = tmp_path / "flight.csv"
+    fdr.write_text("t,x\n0,1\n1,2\n")
+    out = tmp_path / "run"
+    assert main(["analyse", str(fdr), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("analyse: ") and "FAILED" in err
+    assert (out / "FAILED").read_text().startswith("analyse: ")
+
+
+def test_the_layout_keeps_the_layers_apart():
+    """``import neurofuzzy`` loads no heavy dependency; the processing code never imports the
+    simulator; the library (the pipeline included) never imports ``train``."""
+    code = (
+        "import sys, neurofuzzy\n"
+        "assert 'torch' not in sys.modules and 'pandas' not in sys.modules, 'import neurofuzzy is not lazy'\n"
+        "import neurofuzzy.flight.compat, neurofuzzy.flight.coefficients, neurofuzzy.flight.fdr\n"
+        "assert not [m for m in sys.modules if m.startswith('neurofuzzy.simulation')], 'flight imports simulation'\n"
+        "import neurofuzzy.pipeline, neurofuzzy.analysis, neurofuzzy.trainer\n"
+        "assert 'train' not in sys.modules, 'the library imports train'\n"
+        "assert not [m for m in sys.modules if m.startswith('neurofuzzy.simulation')], 'pipeline imports simulation'\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.fixture(scope="module")
+def short_final_file(tmp_path_factory):
+    from neurofuzzy.flight.fdr import write_fdr
+    from neurofuzzy.simulation import simulate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fdr, truth = simulate("short_final")
+    return write_fdr(fdr, tmp_path_factory.mktemp("flight") / "short_final.csv")
+
+
+@pytest.fixture(scope="module")
+def analysed(short_final_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "short_final"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        status = main(["analyse", str(short_final_file), "--out", str(out), *FAST])
+    return status, out
+
+
+def test_analyse_writes_the_whole_run_folder(analysed):
+    status, out = analysed
+    assert status == 0
+    for name in ("config.yaml", "diagnostics.json", "report.md", "report.html", "table2_wind.csv",
+                 "table3_models.csv", "table4_derivatives.csv", "fig12_windshear.png",
+                 "process/state.csv", "process/processed.csv", "process/fig2_trajectory.png"):
+        assert (out / name).is_file(), name
+    assert len(list((out / "models").glob("*/model.pt"))) == 12
+    table3 = pd.read_csv(out / "table3_models.csv")
+    assert sorted(zip(table3["coefficient"], table3["model"])) == sorted(
+        (c, m) for c in ("Cx", "CN", "Cm", "Cy", "Cl", "Cn") for m in ("FLM", "FFNN"))
+    diagnostics = json.loads((out / "diagnostics.json").read_text())
+    assert set(diagnostics) >= {"seconds", "record", "compat", "coefficients", "models", "windshear"}
+    assert set(diagnostics["seconds"]) == {"read", "compat", "coefficients", "models", "windshear", "analysis",
+                                           "report"}
+    # what used to be lost in DataFrame.attrs: the filter's options, NIS, updates, observability
+    compat = diagnostics["compat"]
+    assert compat["options"]["gate_sigma"] == 5.0 and compat["updates"]["a_N"] > 100
+    assert 0.0 <= compat["observability"]["median"] <= 1.0
+    # each model's run config names the processed table, so python -m train retrains it alone
+    model_config = yaml.safe_load((out / "models" / "Cm_flm" / "config.yaml").read_text())
+    assert model_config["data"]["train"] == str(out / "process" / "processed.csv")
+    assert model_config["data"]["inputs"] == PipelineConfig().models.input_sets["eq1"]
+
+
+def test_the_resolved_config_reproduces_the_tables(analysed, short_final_file, tmp_path):
+    status, out = analysed
+    assert status == 0
+    again = tmp_path / "again"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["analyse", str(short_final_file), "--config", str(out / "config.yaml"), "--out", str(again)]) == 0
+    assert (again / "config.yaml").read_text() == (out / "config.yaml").read_text()
+    for name in ("process/processed.csv", "table2_wind.csv", "table4_derivatives.csv"):
+        pd.testing.assert_frame_equal(pd.read_csv(again / name), pd.read_csv(out / name), check_exact=True)
+    first, second = (pd.read_csv(d / "table3_models.csv").drop(columns="seconds") for d in (out, again))
+    pd.testing.assert_frame_equal(first, second)
+
+
+def test_no_config_file_of_a_model_copies_the_input_sets():
+    """The inputs of Eqs. 1 and 2 are named once, in the pipeline config."""
+    configs = Path(DEFAULT_CONFIG).parent
+    assert not (configs / "coefficients").exists()
