@@ -12,9 +12,13 @@ segments and one contiguous validation block, ``val_fraction`` of the segment lo
 seeded position inside each segment. ``split="random"`` draws a random subset instead (it flatters
 a model on autocorrelated data); ``split=None`` keeps every row for training (a test file).
 
-Validation (``ValueError`` unless noted):
+Validation (``ValueError`` unless noted; an error about one column is a ``ColumnError`` whose
+``column`` names it, so that a caller can name the setting behind that column):
 
+- a file that is not a readable table (empty, binary): the error names the file;
 - missing columns: the error lists them and the available ones;
+- a needed column whose name appears twice in the header (pandas would read the second as
+  ``name.1``) or in a DataFrame;
 - NaN or infinite values in an input, the target or the time column: the error names the column
   and the first offending rows (and times); rows are never dropped silently. Select rows
   explicitly with ``rows=`` (a boolean mask, or the name of a boolean column such as ``airborne``);
@@ -26,6 +30,7 @@ Validation (``ValueError`` unless noted):
 
 from __future__ import annotations
 
+import csv
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -34,7 +39,20 @@ import pandas as pd
 import torch
 from torch.utils.data import Dataset
 
-__all__ = ["FlightDataset", "KNOWN_UNITS"]
+__all__ = ["FlightDataset", "ColumnError", "ColumnTypeError", "KNOWN_UNITS"]
+
+
+class ColumnError(ValueError):
+    """A problem with one column of a table (missing, non-numeric, NaN, constant, out of order);
+    ``column`` is its name."""
+
+    def __init__(self, message: str, column: str):
+        super().__init__(message)
+        self.column = column
+
+
+class ColumnTypeError(ColumnError, TypeError):
+    """A column of the wrong kind (a ``rows`` column that is not boolean)."""
 
 # Units of the processed-table columns (docs/interfaces.md, "Processed table"), SI and radians.
 KNOWN_UNITS: dict[str, str] = {
@@ -90,12 +108,15 @@ def _read_table(table, columns: Sequence[str] | None) -> tuple[pd.DataFrame, str
     path = Path(table)
     if not path.is_file():
         raise FileNotFoundError(f"data file {str(path)!r} does not exist")
-    if columns is None:
-        return pd.read_csv(path), str(path)
-    with path.open() as handle:
-        first_line = handle.readline()
-    separator = "," if "," in first_line else r"\s+"
-    frame = pd.read_csv(path, sep=separator, header=None)
+    try:
+        if columns is None:
+            return pd.read_csv(path), str(path)
+        with path.open() as handle:
+            first_line = handle.readline()
+        separator = "," if "," in first_line else r"\s+"
+        frame = pd.read_csv(path, sep=separator, header=None)
+    except ValueError as exc:  # pandas' EmptyDataError and ParserError, UnicodeDecodeError
+        raise ValueError(f"{path}: not a readable table ({type(exc).__name__}: {exc})") from exc
     if frame.shape[1] != len(columns):
         raise ValueError(
             f"{path}: the file has {frame.shape[1]} columns but columns= gives "
@@ -104,14 +125,38 @@ def _read_table(table, columns: Sequence[str] | None) -> tuple[pd.DataFrame, str
     return frame.set_axis(list(columns), axis=1), str(path)
 
 
+def _header_names(table, columns: Sequence[str] | None) -> list[str] | None:
+    """The column names as written in a CSV file's header, before pandas renames duplicates;
+    ``None`` for a DataFrame or a headerless file."""
+    if isinstance(table, pd.DataFrame) or columns is not None:
+        return None
+    with Path(table).open(newline="") as handle:
+        return next(csv.reader(handle), [])
+
+
+def _check_unique(frame: pd.DataFrame, header: list[str] | None, needed, source: str) -> None:
+    """Raise naming the first needed column whose name the header or DataFrame holds twice."""
+    names = [str(name) for name in (frame.columns if header is None else header)]
+    for name in needed:
+        if names.count(name) > 1:
+            raise ColumnError(
+                f"{source}: column {name!r} appears {names.count(name)} times in the "
+                f"{'header' if header is not None else 'table'}; which one is meant is "
+                "ambiguous: rename or remove the others",
+                name,
+            )
+
+
 def _select_rows(frame: pd.DataFrame, rows, source: str) -> pd.DataFrame:
     """Apply ``rows`` (None, a boolean mask of length N, or a boolean column name)."""
     if rows is None:
         return frame
     if isinstance(rows, str):
         if rows not in frame.columns:
-            raise ValueError(
-                f"{source}: rows={rows!r} is not a column; available columns: {list(frame.columns)}"
+            raise ColumnError(
+                f"{source}: rows={rows!r} is not a column; available columns: "
+                f"{list(frame.columns)}",
+                rows,
             )
         mask = frame[rows].to_numpy()
         what = f"column {rows!r}"
@@ -119,7 +164,14 @@ def _select_rows(frame: pd.DataFrame, rows, source: str) -> pd.DataFrame:
         mask = np.asarray(rows)
         what = "rows mask"
     if mask.dtype != np.bool_:
-        raise TypeError(f"{source}: {what} must be boolean, got dtype {mask.dtype}")
+        values = sorted({str(v) for v in np.unique(mask.astype(str))[:4]}) if mask.size else []
+        message = (
+            f"{source}: {what} must be boolean (True/False), got dtype {mask.dtype} with values "
+            f"such as {values}"
+        )
+        if isinstance(rows, str):
+            raise ColumnTypeError(message, rows)
+        raise TypeError(message)
     if mask.shape != (len(frame),):
         raise ValueError(
             f"{source}: {what} has shape {mask.shape}, expected ({len(frame)},) (one per row)"
@@ -132,7 +184,7 @@ def _numeric(frame: pd.DataFrame, name: str, source: str) -> np.ndarray:
     try:
         return frame[name].to_numpy(dtype=np.float64, copy=True)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{source}: column {name!r} is not numeric ({exc})") from exc
+        raise ColumnError(f"{source}: column {name!r} is not numeric ({exc})", name) from exc
 
 
 def _check_finite(values: np.ndarray, name: str, frame: pd.DataFrame, times, source: str):
@@ -145,10 +197,11 @@ def _check_finite(values: np.ndarray, name: str, frame: pd.DataFrame, times, sou
     where = f"rows {labels}"
     if times is not None:
         where += f" (t = {[float(times[i]) for i in shown]})"
-    raise ValueError(
+    raise ColumnError(
         f"{source}: column {name!r} has {bad.size} NaN/inf value(s), first at {where}; "
         "rows are not dropped silently: clean the data or select rows with rows= "
-        "(a boolean mask or column such as 'airborne')"
+        "(a boolean mask or column such as 'airborne')",
+        name,
     )
 
 
@@ -254,9 +307,12 @@ class FlightDataset(Dataset):
         needed = inputs + [target]
         missing = [name for name in needed if name not in frame.columns]
         if missing:
-            raise ValueError(
-                f"{source}: missing column(s) {missing}; available columns: {list(frame.columns)}"
+            raise ColumnError(
+                f"{source}: missing column(s) {missing}; available columns: {list(frame.columns)}",
+                missing[0],
             )
+        used = needed + [c for c in (rows, time_column) if isinstance(c, str) and c in frame]
+        _check_unique(frame, _header_names(table, columns), used, source)
         frame = _select_rows(frame, rows, source)
         if len(frame) == 0:
             raise ValueError(f"{source}: no rows selected")
@@ -268,10 +324,11 @@ class FlightDataset(Dataset):
             steps = np.diff(times)
             if np.any(steps <= 0):
                 first = int(np.flatnonzero(steps <= 0)[0]) + 1
-                raise ValueError(
+                raise ColumnError(
                     f"{source}: time column {time_column!r} does not increase strictly: row "
                     f"{frame.index[first]} has t = {times[first]} after t = {times[first - 1]}; "
-                    "sort the table by time (blocks must be contiguous in time)"
+                    "sort the table by time (blocks must be contiguous in time)",
+                    time_column,
                 )
         values = {}
         for name in needed:
@@ -293,10 +350,11 @@ class FlightDataset(Dataset):
         constant = [name for name, lo, hi in zip(inputs, x_min, x_max) if lo == hi]
         if constant:
             shown = {name: float(x_min[inputs.index(name)]) for name in constant}
-            raise ValueError(
+            raise ColumnError(
                 f"{source}: input(s) constant on the {train.size} training rows: {shown}; a "
                 "constant input carries no information and has an empty scaling range: remove "
-                "it from inputs"
+                "it from inputs",
+                constant[0],
             )
 
         self.source = source

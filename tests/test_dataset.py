@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from conftest import MACKEY_GLASS
-from neurofuzzy.dataset import FlightDataset
+from neurofuzzy.dataset import ColumnError, ColumnTypeError, FlightDataset
 
 MG_COLUMNS = ["x_t-18", "x_t-12", "x_t-6", "x_t", "x_t+6"]
 
@@ -198,3 +198,57 @@ def test_dataframe_columns_renamed_and_non_numeric_named():
     text = pd.DataFrame({"a": ["x"] * 5, "b": np.arange(5.0)})
     with pytest.raises(ValueError, match="column 'a' is not numeric"):
         FlightDataset(text, ["a"], "b", split=None)
+
+
+# --- errors that name the column (issue 12) ---------------------------------------------
+
+
+def _column_of(call):
+    with pytest.raises(ColumnError) as caught:
+        call()
+    return caught.value.column
+
+
+def test_column_errors_name_the_column():
+    table = _table()
+    assert _column_of(lambda: FlightDataset(table, ["alpha", "beta"], "Cm")) == "beta"
+    assert _column_of(lambda: FlightDataset(table, ["alpha", "q"], "Cz")) == "Cz"
+    nan = table.copy()
+    nan.loc[4, "q"] = np.nan
+    assert _column_of(lambda: FlightDataset(nan, ["alpha", "q"], "Cm")) == "q"
+    assert _column_of(lambda: FlightDataset(table.assign(q=1.0), ["alpha", "q"], "Cm")) == "q"
+    assert _column_of(lambda: FlightDataset(table, ["alpha", "q"], "Cm", rows="ground")) == "ground"
+    late = table.copy()
+    late.loc[5, "t"] = 0.0
+    assert _column_of(lambda: FlightDataset(late, ["alpha", "q"], "Cm")) == "t"
+
+
+def test_a_rows_column_of_zeros_and_ones_is_a_type_error_naming_it():
+    table = _table().assign(airborne=lambda f: f["airborne"].astype(int))
+    with pytest.raises(ColumnTypeError, match=r"column 'airborne' must be boolean \(True/False\), "
+                       r"got dtype int64 with values such as \['0', '1'\]") as caught:
+        FlightDataset(table, ["alpha", "q"], "Cm", rows="airborne")
+    assert isinstance(caught.value, TypeError) and caught.value.column == "airborne"
+
+
+def test_a_duplicated_header_name_is_an_error_not_a_silent_rename(tmp_path):
+    table = _table(40)
+    path = tmp_path / "dup.csv"
+    table.to_csv(path, index=False)
+    header, *rows = path.read_text().splitlines()
+    path.write_text("\n".join([header.replace("alpha", "q"), *rows]) + "\n")  # two 'q' columns
+    with pytest.raises(ColumnError, match=r"dup\.csv: column 'q' appears 2 times in the header"):
+        FlightDataset(path, ["q"], "Cm")
+    # a duplicated column nobody asks for is left alone (pandas calls the second 'q.1')
+    assert FlightDataset(path, ["t"], "Cm", time_column=None).n_inputs == 1
+    frame = pd.concat([table, table[["q"]]], axis=1)
+    with pytest.raises(ColumnError, match=r"column 'q' appears 2 times in the table"):
+        FlightDataset(frame, ["alpha", "q"], "Cm")
+
+
+@pytest.mark.parametrize("content", [b"", b"\x00\xff\xfe binary \x81\x00" * 20])
+def test_an_unreadable_file_is_named(tmp_path, content):
+    path = tmp_path / "bad.csv"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=r"bad\.csv: not a readable table"):
+        FlightDataset(path, ["alpha"], "Cm")
