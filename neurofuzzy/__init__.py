@@ -15,11 +15,10 @@ JSBSim or matplotlib import until one is needed.
 
 from __future__ import annotations
 
-import importlib
-
 from neurofuzzy import errors
+from neurofuzzy._lazy import lazy_names
 
-#: Public name -> the module that defines it (a subpackage where the name is the module itself).
+#: Public name -> the module that defines it (the name itself where it is a subpackage).
 _PUBLIC: dict[str, str] = {
     "sse": "neurofuzzy.metrics",
     "mse": "neurofuzzy.metrics",
@@ -37,22 +36,8 @@ _PUBLIC: dict[str, str] = {
     "save_model": "neurofuzzy.export",
     "load_model": "neurofuzzy.export",
     "LoadedModel": "neurofuzzy.export",
+    **{name: f"neurofuzzy.{name}" for name in ("flight", "simulation", "analysis", "trainer", "pipeline")},
 }
-_SUBPACKAGES = ("flight", "simulation", "analysis", "trainer", "pipeline")
 
-__all__ = ["errors", *_PUBLIC, *_SUBPACKAGES]
-
-
-def __getattr__(name: str):
-    if name in _SUBPACKAGES:
-        module = importlib.import_module(f"neurofuzzy.{name}")
-    elif name in _PUBLIC:
-        module = getattr(importlib.import_module(_PUBLIC[name]), name)
-    else:
-        raise AttributeError(f"module 'neurofuzzy' has no attribute {name!r}")
-    globals()[name] = module
-    return module
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__all__ = ["errors", *_PUBLIC]
+__getattr__, __dir__ = lazy_names(__name__, _PUBLIC, globals())

@@ -1,4 +1,4 @@
-"""``python -m neurofuzzy COMMAND ...``: simulate, process, report, pipeline.
+"""``python -m neurofuzzy COMMAND ...``: analyse, pipeline, simulate, process, report.
 
 Only the chosen command's module is imported (the simulation, the filter and the models each
 pull in heavy dependencies that the others do not need).
@@ -6,9 +6,14 @@ pull in heavy dependencies that the others do not need).
 
 import argparse
 import importlib
+import os
 import sys
 
 from neurofuzzy.commands import COMMANDS
+
+# torch's OpenMP workers spin while they wait: beside other CPU-bound jobs that starves them (a fit
+# 12 times slower); passive waiting costs little idle. Set before any command imports torch.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def main(argv: list[str] | None = None) -> int:

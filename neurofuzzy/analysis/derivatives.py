@@ -28,6 +28,7 @@ import torch
 
 from neurofuzzy.analysis.ensemble import BandConfig, IdentifiabilityConfig, ModelEnsemble, identifiable
 from neurofuzzy.errors import EnvelopeWarning
+from neurofuzzy.flight.units import RAD_PER_DEG
 
 __all__ = [
     "AeroModel",
@@ -51,7 +52,6 @@ __all__ = [
     "TABLE4_COLUMNS",
 ]
 
-_DEG = math.pi / 180.0
 
 #: Columns of the Table-4 long format, in order.
 TABLE4_COLUMNS = ("derivative", "condition", "model", "estimate", "lower", "upper", "truth")
@@ -122,7 +122,7 @@ DERIVATIVES: dict[str, DerivativeSpec] = _specs()
 
 #: Default central-difference step per input (SI): 1 deg for angles, 1 deg/s for rates.
 DEFAULT_DELTAS: dict[str, float] = {
-    **{name: 1.0 * _DEG for name in ("alpha", "beta", "phi", "de", "da", "dr", "ds", "df",
+    **{name: 1.0 * RAD_PER_DEG for name in ("alpha", "beta", "phi", "de", "da", "dr", "ds", "df",
                                       "p", "q", "r", "alpha_dot", "beta_dot")},
     "mach": 0.01,
     "h": 1.0,
@@ -453,10 +453,10 @@ def set_point_conditions(
     records = []
     for value in alpha_deg:
         records.append({"condition": f"alpha={value:g} deg", "sweep": "alpha", **base,
-                        "alpha": value * _DEG, "beta": base.get("beta", 0.0)})
+                        "alpha": value * RAD_PER_DEG, "beta": base.get("beta", 0.0)})
     for value in beta_deg:
         records.append({"condition": f"beta={value:g} deg", "sweep": "beta", **base,
-                        "alpha": base.get("alpha", mean_alpha), "beta": value * _DEG})
+                        "alpha": base.get("alpha", mean_alpha), "beta": value * RAD_PER_DEG})
     return pd.DataFrame.from_records(records)
 
 

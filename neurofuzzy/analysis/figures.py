@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from neurofuzzy.analysis.derivatives import derivative_spec
 from neurofuzzy.analysis.ground_effect import GROUND_EFFECT_CASES
 from neurofuzzy.analysis.hysteresis import HysteresisLoop
+from neurofuzzy.flight.units import DEG_PER_RAD
 
 __all__ = [
     "flight_overview",
@@ -30,7 +31,6 @@ __all__ = [
     "windshear_history",
 ]
 
-_DEG = 180.0 / math.pi
 
 _COEFFICIENT_LABELS = {"Cx": "$C_x$", "Cy": "$C_y$", "CN": "$C_N$", "Cl": "$C_l$", "Cm": "$C_m$", "Cn": "$C_n$"}
 _DERIVATIVE_PREFIX = {"Cy": "CY"}
@@ -67,12 +67,12 @@ def flight_overview(processed: pd.DataFrame, path: str | Path) -> Path:
     axes[0].set_ylabel("h above ground [m]")
     axes[1].plot(t, processed["V"], color="k")
     axes[1].set_ylabel("V (TAS) [m/s]")
-    axes[2].plot(t, processed["alpha"] * _DEG, label="alpha")
-    axes[2].plot(t, processed["beta"] * _DEG, label="beta")
+    axes[2].plot(t, processed["alpha"] * DEG_PER_RAD, label="alpha")
+    axes[2].plot(t, processed["beta"] * DEG_PER_RAD, label="beta")
     axes[2].set_ylabel("angle [deg]")
     for name in ("de", "da", "dr", "ds", "df"):
         if name in processed.columns:
-            axes[3].plot(t, processed[name] * _DEG, label=name)
+            axes[3].plot(t, processed[name] * DEG_PER_RAD, label=name)
     axes[3].set_ylabel("deflection [deg]")
     axes[3].set_xlabel("t [s]")
     if "airborne" in processed.columns and not processed["airborne"].astype(bool).all():
@@ -228,9 +228,9 @@ def hysteresis_loops(loops: Sequence[HysteresisLoop], path: str | Path) -> Path:
     colors = {k2: f"C{i}" for i, k2 in enumerate(k2_values)}
     for ax, coefficient in zip(axes, coefficients):
         for loop in (lp for lp in loops if lp.coefficient == coefficient):
-            beta = np.append(loop.beta, loop.beta[0]) * _DEG
+            beta = np.append(loop.beta, loop.beta[0]) * DEG_PER_RAD
             value = np.append(loop.value, loop.value[0])
-            label = (f"mean {loop.beta_mean * _DEG:+.0f} deg, k2={loop.k2:g}: {loop.direction}, "
+            label = (f"mean {loop.beta_mean * DEG_PER_RAD:+.0f} deg, k2={loop.k2:g}: {loop.direction}, "
                      f"{_DERIVATIVE_PREFIX.get(coefficient, coefficient)}bdot={loop.damping:+.3g}")
             ax.plot(beta, value, color=colors[loop.k2], linewidth=1.2, label=label)
             i = len(loop.beta) // 8

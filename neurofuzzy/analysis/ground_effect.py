@@ -18,7 +18,6 @@ means, ``phi`` and the other dynamic inputs are zero. Outputs per height and cas
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -35,10 +34,10 @@ from neurofuzzy.analysis.derivatives import (
 )
 from neurofuzzy.analysis.ensemble import ModelEnsemble
 from neurofuzzy.analysis.oscillation import OscillationConfig, pitch_oscillation
+from neurofuzzy.flight.units import RAD_PER_DEG
 
 __all__ = ["GroundEffectConfig", "GROUND_EFFECT_CASES", "ground_effect_conditions", "ground_effect"]
 
-_DEG = math.pi / 180.0
 
 #: The four cases: label -> (dynamic sink rate, sideslip as flown).
 GROUND_EFFECT_CASES: dict[str, tuple[bool, bool]] = {
@@ -137,7 +136,7 @@ def ground_effect_conditions(
         return _local_line(heights, flown, rows[name].to_numpy(dtype=np.float64), config.smoothing_h_b)  # (H,)
 
     common: dict[str, np.ndarray | float] = {
-        "h_b": heights, "h": heights * span, "alpha": config.alpha_deg * _DEG, "V": as_flown("V"),
+        "h_b": heights, "h": heights * span, "alpha": config.alpha_deg * RAD_PER_DEG, "V": as_flown("V"),
     }
     if "mach" in rows.columns:
         common["mach"] = as_flown("mach")

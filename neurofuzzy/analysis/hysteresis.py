@@ -30,10 +30,10 @@ import pandas as pd
 from neurofuzzy.analysis.derivatives import AeroModel, _require_input, reference_lengths
 from neurofuzzy.analysis.oscillation import harmonic_response
 from neurofuzzy.errors import EnvelopeWarning
+from neurofuzzy.flight.units import RAD_PER_DEG
 
 __all__ = ["HysteresisConfig", "HysteresisLoop", "sideslip_loops", "loop_table"]
 
-_DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,7 @@ def sideslip_loops(
     base = {str(k): float(v) for k, v in dict(base).items()}
     if "V" not in base:
         raise ValueError("sideslip_loops: the base condition needs the airspeed 'V' [m/s]")
-    amplitude = config.amplitude_deg * _DEG
+    amplitude = config.amplitude_deg * RAD_PER_DEG
     loops = []
     for coefficient in config.coefficients:
         if coefficient not in models:
@@ -128,8 +128,8 @@ def sideslip_loops(
             for k2 in config.k2:
                 # k2 = w b / (2 V)
                 omega = 2.0 * k2 * base["V"] / span
-                condition = {**base, "beta": beta_mean * _DEG, "beta_dot": 0.0, "r": 0.0, "k2": k2}
-                _warn_outside(model, "beta", beta_mean * _DEG - amplitude, beta_mean * _DEG + amplitude, coefficient)
+                condition = {**base, "beta": beta_mean * RAD_PER_DEG, "beta_dot": 0.0, "r": 0.0, "k2": k2}
+                _warn_outside(model, "beta", beta_mean * RAD_PER_DEG - amplitude, beta_mean * RAD_PER_DEG + amplitude, coefficient)
                 _warn_outside(model, "beta_dot", -amplitude * omega, amplitude * omega, coefficient)
                 response = harmonic_response(
                     model, {k: [v] for k, v in condition.items()},
@@ -142,10 +142,10 @@ def sideslip_loops(
                 values = response.values[0]  # (N,)
                 loops.append(HysteresisLoop(
                     coefficient=coefficient,
-                    beta_mean=beta_mean * _DEG,
+                    beta_mean=beta_mean * RAD_PER_DEG,
                     amplitude=amplitude,
                     k2=float(k2),
-                    beta=beta_mean * _DEG + amplitude * np.sin(response.phase),
+                    beta=beta_mean * RAD_PER_DEG + amplitude * np.sin(response.phase),
                     value=values,
                     signed_area=area,
                     direction=_direction(area, amplitude, values),
@@ -160,8 +160,8 @@ def loop_table(loops: Sequence[HysteresisLoop]) -> pd.DataFrame:
     """One row per loop: ``coefficient``, ``beta_mean_deg``, ``amplitude_deg``, ``k2``,
     ``direction``, ``signed_area`` [rad], ``stiffness`` [per rad], ``damping`` [per beta_dot b/2V]."""
     return pd.DataFrame.from_records([
-        {"coefficient": loop.coefficient, "beta_mean_deg": loop.beta_mean / _DEG,
-         "amplitude_deg": loop.amplitude / _DEG, "k2": loop.k2, "direction": loop.direction,
+        {"coefficient": loop.coefficient, "beta_mean_deg": loop.beta_mean / RAD_PER_DEG,
+         "amplitude_deg": loop.amplitude / RAD_PER_DEG, "k2": loop.k2, "direction": loop.direction,
          "signed_area": loop.signed_area, "stiffness": loop.stiffness, "damping": loop.damping}
         for loop in loops
     ], columns=["coefficient", "beta_mean_deg", "amplitude_deg", "k2", "direction", "signed_area",

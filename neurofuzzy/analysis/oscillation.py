@@ -34,7 +34,6 @@ envelope in the primary angle or rate; where even 1 deg leaves it, an ``Envelope
 
 from __future__ import annotations
 
-import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -53,6 +52,7 @@ from neurofuzzy.analysis.derivatives import (
 from neurofuzzy.analysis.ensemble import ModelEnsemble
 from neurofuzzy.errors import EnvelopeWarning
 from neurofuzzy.flight.coefficients import K1_CONVENTIONS
+from neurofuzzy.flight.units import RAD_PER_DEG
 
 __all__ = [
     "OscillationConfig",
@@ -63,7 +63,6 @@ __all__ = [
     "oscillatory_derivatives",
 ]
 
-_DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)
@@ -178,7 +177,7 @@ def _amplitude(
                 ok &= (columns[name] - np.abs(half_range) >= low) & (columns[name] + np.abs(half_range) <= high)
         return ok
 
-    full, reduced = config.amplitude_deg * _DEG, config.reduced_amplitude_deg * _DEG
+    full, reduced = config.amplitude_deg * RAD_PER_DEG, config.reduced_amplitude_deg * RAD_PER_DEG
     amplitude = np.where(inside(full), full, reduced)
     outside = ~inside(reduced) & (amplitude == reduced)
     if outside.any():

@@ -28,6 +28,7 @@ import pandas as pd
 from neurofuzzy.analysis import figures
 from neurofuzzy.analysis.derivatives import TABLE4_COLUMNS, evaluate
 from neurofuzzy.analysis.section6 import IDENTIFIABILITY_COLUMNS, AnalysisConfig, ModelAnalysis, analyse_models
+from neurofuzzy.flight.units import DEG_PER_RAD
 
 __all__ = [
     "TABLE3_COLUMNS",
@@ -97,7 +98,6 @@ _EXTRA_NOTES = {
     ),
 }
 
-_DEG = 180.0 / math.pi
 
 
 def flight_summary(processed: pd.DataFrame, meta: Mapping[str, object] | None = None) -> pd.DataFrame:
@@ -120,11 +120,11 @@ def flight_summary(processed: pd.DataFrame, meta: Mapping[str, object] | None = 
     rows += [
         ("height of the CG above ground, first / last", f"{processed['h'].iloc[0]:.1f} / {processed['h'].iloc[-1]:.1f}", "m"),
         ("true airspeed, min / max", f"{processed['V'].min():.1f} / {processed['V'].max():.1f}", "m/s"),
-        ("angle of attack, min / max", f"{processed['alpha'].min() * _DEG:.2f} / {processed['alpha'].max() * _DEG:.2f}", "deg"),
-        ("sideslip, min / max", f"{processed['beta'].min() * _DEG:.2f} / {processed['beta'].max() * _DEG:.2f}", "deg"),
+        ("angle of attack, min / max", f"{processed['alpha'].min() * DEG_PER_RAD:.2f} / {processed['alpha'].max() * DEG_PER_RAD:.2f}", "deg"),
+        ("sideslip, min / max", f"{processed['beta'].min() * DEG_PER_RAD:.2f} / {processed['beta'].max() * DEG_PER_RAD:.2f}", "deg"),
     ]
     if "phi" in processed.columns:
-        rows.append(("largest bank angle", f"{processed['phi'].abs().max() * _DEG:.2f}", "deg"))
+        rows.append(("largest bank angle", f"{processed['phi'].abs().max() * DEG_PER_RAD:.2f}", "deg"))
     return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
 
 

@@ -40,6 +40,7 @@ from neurofuzzy._tables import require_columns
 from neurofuzzy.config import from_mapping
 from neurofuzzy.flight.atmosphere import G0
 from neurofuzzy.flight.frames import runway_components
+from neurofuzzy.flight.units import FOOT, KNOT
 
 __all__ = [
     "F_THRESHOLD",
@@ -61,8 +62,8 @@ __all__ = [
 
 F_THRESHOLD = 0.13  # 1-km averaged F factor alert level used by the paper
 PATH_LENGTH = 1000.0  # m, averaging length of Eq. 12
-AIRSPEED_CHANGE_THRESHOLD = 15.0 * 1852.0 / 3600.0  # 15 kt in m/s
-VERTICAL_SPEED_CHANGE_THRESHOLD = 500.0 * 0.3048 / 60.0  # 500 ft/min in m/s
+AIRSPEED_CHANGE_THRESHOLD = 15.0 * KNOT  # 15 kt in m/s
+VERTICAL_SPEED_CHANGE_THRESHOLD = 500.0 * FOOT / 60.0  # 500 ft/min in m/s
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ import pandas as pd
 from neurofuzzy.commands import COMMANDS
 from neurofuzzy.flight.fdr import write_fdr
 from neurofuzzy.simulation.simulate import SCENARIO_DIR, Scenario, landing_summary, load_scenario, simulate
+from neurofuzzy.flight.units import FOOT
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -78,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     fdr_path = write_simulation(args.out, fdr, truth, scenario)
     s = landing_summary(truth)
     print(f"{scenario.name}: touchdown at t = {s['touchdown_time']:.2f} s, {s['x']:.0f} m past the threshold, "
-          f"{s['y']:+.1f} m off the centre line, sink {s['sink_rate'] / 0.3048:.1f} ft/s, "
+          f"{s['y']:+.1f} m off the centre line, sink {s['sink_rate'] / FOOT:.1f} ft/s, "
           f"bank {math.degrees(s['bank']):+.1f} deg")
     for name in ("fdr.csv", "truth.csv", "derivatives.csv", "meta.json"):
         print(f"written: {fdr_path.parent / name}")

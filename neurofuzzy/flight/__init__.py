@@ -4,37 +4,29 @@ The simulator that makes FDR files (JSBSim, pilot, wind fields, recorder emulati
 wind-tunnel truth) is :mod:`neurofuzzy.simulation`; nothing here imports it.
 """
 
-# --- FDR files ---
-from neurofuzzy.flight.fdr import Channel, FDRRecord, read_fdr, write_fdr
+from neurofuzzy._lazy import lazy_names
 
-# --- aircraft, thrust, coefficients, reduced frequencies (issue 4) ---
-from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
-from neurofuzzy.flight.coefficients import CoefficientOptions, extract_coefficients
-from neurofuzzy.flight.engine import thrust
-from neurofuzzy.flight.reduced_frequency import reduced_frequency
+#: Public name -> the module that defines it; each loads on first use.
+_PUBLIC: dict[str, str] = {
+    # FDR files
+    "read_fdr": "neurofuzzy.flight.fdr",
+    "write_fdr": "neurofuzzy.flight.fdr",
+    "FDRRecord": "neurofuzzy.flight.fdr",
+    "Channel": "neurofuzzy.flight.fdr",
+    # aircraft, thrust, coefficients, reduced frequencies
+    "Aircraft": "neurofuzzy.flight.aircraft",
+    "load_aircraft": "neurofuzzy.flight.aircraft",
+    "thrust": "neurofuzzy.flight.engine",
+    "extract_coefficients": "neurofuzzy.flight.coefficients",
+    "CoefficientOptions": "neurofuzzy.flight.coefficients",
+    "reduced_frequency": "neurofuzzy.flight.reduced_frequency",
+    # resampling and compatibility check
+    "reconstruct": "neurofuzzy.flight.compat",
+    "CompatOptions": "neurofuzzy.flight.compat",
+    "wind_table": "neurofuzzy.flight.compat",
+    "resample": "neurofuzzy.flight.resample",
+    "trajectory_vs_gps": "neurofuzzy.flight.trajectory",
+}
 
-# --- resampling and compatibility check (issue 4) ---
-from neurofuzzy.flight.compat import CompatOptions, reconstruct, wind_table
-from neurofuzzy.flight.resample import resample
-from neurofuzzy.flight.trajectory import trajectory_vs_gps
-
-__all__: list[str] = [
-    # --- FDR files ---
-    "read_fdr",
-    "write_fdr",
-    "FDRRecord",
-    "Channel",
-    # --- aircraft, thrust, coefficients, reduced frequencies (issue 4) ---
-    "Aircraft",
-    "load_aircraft",
-    "thrust",
-    "extract_coefficients",
-    "CoefficientOptions",
-    "reduced_frequency",
-    # --- resampling and compatibility check (issue 4) ---
-    "reconstruct",
-    "CompatOptions",
-    "wind_table",
-    "resample",
-    "trajectory_vs_gps",
-]
+__all__ = list(_PUBLIC)
+__getattr__, __dir__ = lazy_names(__name__, _PUBLIC, globals())

@@ -14,7 +14,6 @@ the paper (the report's units; the tables stay SI).
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -25,13 +24,11 @@ from matplotlib.figure import Figure
 from neurofuzzy.flight.atmosphere import G0
 from neurofuzzy.flight.frames import body_to_ned
 from neurofuzzy.flight.trajectory import trajectory_vs_gps
-from neurofuzzy.flight.units import KNOT
+from neurofuzzy.flight.units import DEG_PER_RAD, FOOT, KNOT
 
 __all__ = ["flight_data_figure", "trajectory_figure", "heading_figure"]
 
-_DEG = 180.0 / math.pi
 _KT = 1.0 / KNOT  # (m/s) -> kt
-_FT = 1.0 / 0.3048  # m -> ft
 _DPI = 110
 
 
@@ -81,21 +78,21 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
     axes = fig.subplots(4, 2, sharex=True).ravel()
 
     ax = axes[0]
-    _measured(ax, record, "alpha", _DEG, shift, r"$\alpha$ vane (measured)", color="tab:blue")
-    ax.plot(t, state["alpha"] * _DEG, color="tab:blue", label=r"$\alpha$ estimated")
-    ax.plot(t, state["beta"] * _DEG, color="tab:red", label=r"$\beta$ estimated")
+    _measured(ax, record, "alpha", DEG_PER_RAD, shift, r"$\alpha$ vane (measured)", color="tab:blue")
+    ax.plot(t, state["alpha"] * DEG_PER_RAD, color="tab:blue", label=r"$\alpha$ estimated")
+    ax.plot(t, state["beta"] * DEG_PER_RAD, color="tab:red", label=r"$\beta$ estimated")
     ax.set_ylabel("angle of attack, sideslip [deg]")
 
     ax = axes[1]
     for name, color in (("theta", "tab:blue"), ("phi", "tab:green")):
         symbol = rf"$\{name}$"
-        _measured(ax, record, name, _DEG, shift, f"{symbol} measured", color=color)
-        ax.plot(t, state[name] * _DEG, color=color, label=f"{symbol} estimated")
+        _measured(ax, record, name, DEG_PER_RAD, shift, f"{symbol} measured", color=color)
+        ax.plot(t, state[name] * DEG_PER_RAD, color=color, label=f"{symbol} estimated")
     ax.set_ylabel("pitch, roll angle [deg]")
 
     ax = axes[2]
     for name, color in (("p", "tab:blue"), ("q", "tab:green"), ("r", "tab:red")):
-        ax.plot(t, state[name] * _DEG, color=color, label=f"${name}$ estimated")
+        ax.plot(t, state[name] * DEG_PER_RAD, color=color, label=f"${name}$ estimated")
     ax.set_ylabel("body rates [deg/s]")
 
     ax = axes[3]
@@ -105,7 +102,7 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
     ax.set_ylabel("accelerometer biases [milli-g]")
     ax.axhline(0.0, color="k", linewidth=0.5)
     angles = ", ".join(
-        f"{label} {state[name].mean() * _DEG:+.2f} deg" for name, label in (("b_alpha", r"$b_\alpha$"), ("b_psi", r"$b_\psi$"))
+        f"{label} {state[name].mean() * DEG_PER_RAD:+.2f} deg" for name, label in (("b_alpha", r"$b_\alpha$"), ("b_psi", r"$b_\psi$"))
     )
     ax.text(0.99, 0.5, f"vane and heading biases: {angles}", transform=ax.transAxes, ha="right",
             va="center", fontsize=8, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"})
@@ -114,7 +111,7 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
     ax = axes[4]
     colors = {"de": "tab:blue", "da": "tab:green", "dr": "tab:red", "ds": "tab:purple", "df": "tab:brown"}
     for name, color in colors.items():
-        ax.plot(tp, processed[name] * _DEG, color=color, label=rf"$\delta_{name[1]}$")
+        ax.plot(tp, processed[name] * DEG_PER_RAD, color=color, label=rf"$\delta_{name[1]}$")
     ax.set_ylabel("control deflections [deg]")
 
     ax = axes[5]
@@ -136,7 +133,7 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
     ax.plot(t, state["V"] * _KT, color="tab:blue", label="$V$ estimated (TAS)")
     ax.set_ylabel("airspeed [kt]")
     twin = ax.twinx()
-    twin.plot(t, state["h"] * _FT, color="tab:gray", label="$h$ estimated")
+    twin.plot(t, state["h"] * (1.0 / FOOT), color="tab:gray", label="$h$ estimated")
     twin.set_ylabel("height above ground [ft]")
     twin.legend(loc="lower right", fontsize=8)
 
@@ -187,8 +184,8 @@ def trajectory_figure(state: pd.DataFrame, record, path) -> Path:
     ax_track.set_aspect("equal", adjustable="datalim")
     ax_track.set_title("Ground track")
 
-    ax_height.plot(t, state["h"] * _FT, color="tab:blue", label="integrated height of the CG")
-    _measured(ax_height, record, "h_radio", _FT, state["t"].iloc[0] - t[0], "radio altitude (recorded)",
+    ax_height.plot(t, state["h"] * (1.0 / FOOT), color="tab:blue", label="integrated height of the CG")
+    _measured(ax_height, record, "h_radio", (1.0 / FOOT), state["t"].iloc[0] - t[0], "radio altitude (recorded)",
               color="tab:orange")
     ax_height.set_ylabel("height above ground [ft]")
     ax_height.set_xlabel(xlabel)
@@ -230,14 +227,14 @@ def heading_figure(state: pd.DataFrame, record, path) -> Path:
             recorded_track = np.interp(heading_drift[0], heading_psi[0], np.unwrap(heading_psi[1])) + heading_drift[1]
             ax_angle.plot(heading_drift[0] - shift, np.degrees(recorded_track), linestyle="none", marker="s",
                           markersize=3, color="tab:red", label="track angle (recorded heading + drift)")
-    ax_angle.plot(t, psi * _DEG, color="tab:blue", label=r"heading $\psi$ estimated")
-    ax_angle.plot(t, track * _DEG, color="tab:red", label="track angle estimated")
+    ax_angle.plot(t, psi * DEG_PER_RAD, color="tab:blue", label=r"heading $\psi$ estimated")
+    ax_angle.plot(t, track * DEG_PER_RAD, color="tab:red", label="track angle estimated")
     runway = state.attrs.get("runway_heading")
     if runway is not None:
         ax_angle.axhline(np.degrees(runway) % 360.0, color="k", linestyle="--", label="runway heading")
     ax_angle.set_ylabel("heading, track angle [deg true]")
 
-    rudder = _channel(record, "dr", _DEG)
+    rudder = _channel(record, "dr", DEG_PER_RAD)
     if rudder is not None:
         ax_rudder.plot(rudder[0] - shift, rudder[1], marker=".", markersize=3, color="tab:purple",
                        label=r"rudder $\delta_r$ (recorded)")

@@ -54,7 +54,6 @@ from neurofuzzy.flight.coefficients import CoefficientOptions, extract_coefficie
 from neurofuzzy.flight.compat import CompatOptions, reconstruct, wind_table
 from neurofuzzy.flight.fdr import FDRRecord, read_fdr
 from neurofuzzy.flight.figures import flight_data_figure, heading_figure, trajectory_figure
-from neurofuzzy.flight.units import FOOT, RAD_PER_DEG
 from neurofuzzy.pipeline.config import (
     COEFFICIENTS,
     ModelRunTemplate,
@@ -229,18 +228,6 @@ def _plain(value):
     return value
 
 
-def _flight_facts(config: RecordConfig) -> dict:
-    """The record-section facts as record meta (SI): what the file cannot say or says wrongly."""
-    facts = {
-        "runway_heading": None if config.runway_heading_deg is None else config.runway_heading_deg * RAD_PER_DEG,
-        "field_elevation": None if config.field_elevation_ft is None else config.field_elevation_ft * FOOT,
-        "magnetic_variation": (None if config.magnetic_variation_deg is None
-                               else config.magnetic_variation_deg * RAD_PER_DEG),
-        "touchdown_time": config.touchdown_time_s,
-    }
-    return {k: v for k, v in facts.items() if v is not None}
-
-
 def read_stage(fdr: str | Path | pd.DataFrame, config: RecordConfig | None = None) -> RecordStage:
     """Read and validate the FDR file through its mapping; load the aircraft config.
 
@@ -249,8 +236,12 @@ def read_stage(fdr: str | Path | pd.DataFrame, config: RecordConfig | None = Non
     """
     config = config or RecordConfig()
     aircraft = load_aircraft(config.aircraft)
-    record = read_fdr(fdr, config.mapping)
-    record.meta.update(_flight_facts(config))
+    # the config's facts replace the mapping's, which replace the file's own
+    record = read_fdr(fdr, config.mapping, aircraft=aircraft, runway_heading_deg=config.runway_heading_deg,
+                      field_elevation_ft=config.field_elevation_ft,
+                      magnetic_variation_deg=config.magnetic_variation_deg,
+                      touchdown_time_s=config.touchdown_time_s,
+                      allow_aircraft_mismatch=config.allow_aircraft_mismatch)
     diagnostics = {
         "source": str(record.meta.get("source", "")),
         "aircraft": aircraft.name,

@@ -46,11 +46,10 @@ from dataclasses import dataclass, field
 
 from neurofuzzy.simulation.autothrottle import Autothrottle, AutothrottleConfig
 from neurofuzzy.simulation.excitation import Excitation, excitation_shape
+from neurofuzzy.flight.units import FOOT, RAD_PER_DEG
 
 __all__ = ["Pilot", "PilotConfig", "PilotInput", "Controls", "LoopGains"]
 
-_FT = 0.3048
-_DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)
@@ -202,9 +201,9 @@ class Pilot:
         self._held = Controls(de=trim.de, throttle=trim.throttle)
         self._autothrottle = Autothrottle(config.autothrottle, speed=airspeed, lever=trim.throttle)
         self._surfaces = {
-            "elevator": _SurfaceCommand(trim.de, config.command_lag_s, config.elevator_rate_deg_s * _DEG),
-            "aileron": _SurfaceCommand(0.0, config.command_lag_s, config.aileron_rate_deg_s * _DEG),
-            "rudder": _SurfaceCommand(0.0, config.command_lag_s, config.rudder_rate_deg_s * _DEG),
+            "elevator": _SurfaceCommand(trim.de, config.command_lag_s, config.elevator_rate_deg_s * RAD_PER_DEG),
+            "aileron": _SurfaceCommand(0.0, config.command_lag_s, config.aileron_rate_deg_s * RAD_PER_DEG),
+            "rudder": _SurfaceCommand(0.0, config.command_lag_s, config.rudder_rate_deg_s * RAD_PER_DEG),
         }
         self._hdot_int = 0.0
         self._y_int = 0.0
@@ -223,14 +222,14 @@ class Pilot:
         if self.phase != "rollout" and s.wow_main:
             self._enter("rollout", s.t)
             self._theta_0 = s.theta
-        elif self.phase == "approach" and s.h_gear <= c.disconnect_height_ft * _FT:
+        elif self.phase == "approach" and s.h_gear <= c.disconnect_height_ft * FOOT:
             self._enter("manual", s.t)
-        elif self.phase == "manual" and s.h_gear <= c.flare_height_ft * _FT:
+        elif self.phase == "manual" and s.h_gear <= c.flare_height_ft * FOOT:
             self._enter("flare", s.t)
             # (an entry sink below twice the touchdown sink flares as if at twice it: tau > 0)
-            sink = max(-s.hdot, 2.0 * c.touchdown_sink_fps * _FT)
+            sink = max(-s.hdot, 2.0 * c.touchdown_sink_fps * FOOT)
             # continuous entry: (h_f + h_0)/tau = sink, h_0 = tau * sink_td
-            self._flare_tau = s.h_gear / (sink - c.touchdown_sink_fps * _FT)
+            self._flare_tau = s.h_gear / (sink - c.touchdown_sink_fps * FOOT)
 
     def __call__(self, s: PilotInput) -> Controls:
         """Commands for this step (updated at ``rate_hz``, held in between)."""
@@ -254,12 +253,12 @@ class Pilot:
         offsets = {"elevator": 0.0, "aileron": 0.0, "rudder": 0.0}
         for i, e in enumerate(self.config.excitation):
             if i not in self._excitation_start:
-                if s.h <= e.start_height_ft * _FT and self.phase == "approach":
+                if s.h <= e.start_height_ft * FOOT and self.phase == "approach":
                     self._excitation_start[i] = s.t
                 else:
                     continue
             age = s.t - self._excitation_start[i]
-            offsets[e.surface] += e.amplitude_deg * _DEG * excitation_shape(e.shape, age, e.pulse_s)
+            offsets[e.surface] += e.amplitude_deg * RAD_PER_DEG * excitation_shape(e.shape, age, e.pulse_s)
         return offsets
 
     def _airborne(self, s: PilotInput, dt: float) -> Controls:
@@ -268,7 +267,7 @@ class Pilot:
         # longitudinal: vertical-speed command
         if self.phase == "flare":
             # exponential flare: hdot_c = -(h + h_0)/tau, h_0 = tau * sink_td
-            hdot_c = -(s.h_gear / self._flare_tau + c.touchdown_sink_fps * _FT)
+            hdot_c = -(s.h_gear / self._flare_tau + c.touchdown_sink_fps * FOOT)
         else:
             h_gs = (self.aim_point - s.x) * self.tan_gs
             hdot_c = -s.x_dot * self.tan_gs - g.glide_path * (s.h_gear - h_gs)
@@ -281,7 +280,7 @@ class Pilot:
                    + g.vertical_speed_integral * self._hdot_int)
         de = self.trim.de - g.pitch * (theta_c - s.theta) + g.pitch_rate * s.q
         # lateral: localizer through a lateral-velocity command and the bank angle
-        bank_limit = (c.decrab_bank_limit_deg if s.h_gear <= c.decrab_height_ft * _FT else c.bank_limit_deg) * _DEG
+        bank_limit = (c.decrab_bank_limit_deg if s.h_gear <= c.decrab_height_ft * FOOT else c.bank_limit_deg) * RAD_PER_DEG
         e_y = -s.y / g.localizer_time_s - s.y_dot
         self._y_int += e_y * dt
         phi_c = _limit(g.lateral_speed * e_y + g.lateral_speed_integral * self._y_int, bank_limit)
@@ -290,28 +289,28 @@ class Pilot:
         da = g.roll * e_phi + g.roll_integral * self._phi_int - g.roll_rate * s.p
         # decrab: rudder toward the runway heading within the rudder limit
         dr = 0.0
-        if s.h_gear <= c.decrab_height_ft * _FT:
+        if s.h_gear <= c.decrab_height_ft * FOOT:
             psi_err = math.remainder(s.psi - self.runway_heading, 2.0 * math.pi)
-            dr = _limit(c.heading_gain * psi_err + c.yaw_rate_gain * s.r, c.decrab_rudder_limit_deg * _DEG)
+            dr = _limit(c.heading_gain * psi_err + c.yaw_rate_gain * s.r, c.decrab_rudder_limit_deg * RAD_PER_DEG)
         # speed: autothrottle, retard to idle below the retard height
         throttle = self._autothrottle.step(dt, V_cas=s.V_cas, V_ground=s.x_dot,
-                                           retard=s.h_gear <= c.retard_height_ft * _FT)
+                                           retard=s.h_gear <= c.retard_height_ft * FOOT)
         return Controls(de=de, da=da, dr=dr, throttle=throttle)
 
     def _rollout(self, s: PilotInput) -> Controls:
         c = self.config
         g = c.manual
         # lower the nose at a constant pitch rate, then hold it down
-        theta_c = self._theta_0 - c.rollout_pitch_rate_deg_s * _DEG * (s.t - self.phase_times["rollout"])
+        theta_c = self._theta_0 - c.rollout_pitch_rate_deg_s * RAD_PER_DEG * (s.t - self.phase_times["rollout"])
         de = self.trim.de - g.pitch * (theta_c - s.theta) + g.pitch_rate * s.q
         if s.wow_nose:
             de = 0.0
         # heading command toward the centre line, flown with rudder and nose-wheel steering
         psi_c = self.runway_heading - c.rollout_centerline_gain * s.y - c.rollout_centerline_rate_gain * s.y_dot
         psi_err = math.remainder(s.psi - psi_c, 2.0 * math.pi)
-        dr = _limit(c.heading_gain * psi_err + c.yaw_rate_gain * s.r, 20.0 * _DEG)
+        dr = _limit(c.heading_gain * psi_err + c.yaw_rate_gain * s.r, 20.0 * RAD_PER_DEG)
         da = g.roll * (0.0 - s.phi) - g.roll_rate * s.p
         return Controls(
             de=de, da=da, dr=dr, throttle=0.0, spoiler=1.0,
-            brake=c.brake if s.wow_nose else 0.0, steer=_limit(-dr / (20.0 * _DEG), 1.0),
+            brake=c.brake if s.wow_nose else 0.0, steer=_limit(-dr / (20.0 * RAD_PER_DEG), 1.0),
         )

@@ -44,6 +44,7 @@ from neurofuzzy.flight import units
 from neurofuzzy.flight.atmosphere import cas_from_tas
 from neurofuzzy.flight.fdr import load_mapping
 from neurofuzzy.flight.frames import body_to_ned, wind_from_direction, wrap_angle
+from neurofuzzy.flight.units import KNOT
 
 __all__ = ["ChannelRecording", "RecorderConfig", "record", "TRUTH_COLUMNS", "DRIFT_MIN_GROUND_SPEED"]
 
@@ -120,7 +121,7 @@ _DEFAULTS: dict[str, ChannelRecording] = {
     "T_s": ChannelRecording(1.0, 0.375, 0.25),
     "wow": ChannelRecording(4.0, 0.0),
 }
-DRIFT_MIN_GROUND_SPEED = 5.0 * 1852.0 / 3600.0  # m/s (5 kt): below it the drift angle is not computed
+DRIFT_MIN_GROUND_SPEED = 5.0 * KNOT  # m/s (5 kt): below it the drift angle is not computed
 _WRAP_360 = ("psi", "wind_from")  # recorded in [0, 360) deg
 _DISCRETE = ("wow",)
 

@@ -40,7 +40,7 @@ from neurofuzzy.flight.frames import ned_to_body, runway_components
 from neurofuzzy.simulation.jsbsim_root import flap_angle, flap_norm, open_fdm, surface_gearing
 from neurofuzzy.simulation.pilot import Controls, Pilot, PilotConfig, PilotInput
 from neurofuzzy.simulation.recorder import RecorderConfig, record
-from neurofuzzy.flight.units import KNOT
+from neurofuzzy.flight.units import FOOT, KNOT
 from neurofuzzy.simulation.wind import WindConfig, WindField
 from neurofuzzy.simulation.wind_tunnel import true_derivatives
 
@@ -59,11 +59,10 @@ __all__ = [
 
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
 
-_FT = 0.3048
 _LBF = 4.4482216152605
 _PSF = 47.88025898
 _SLUG = 14.59390294
-_SLUG_FT3 = _SLUG / _FT**3
+_SLUG_FT3 = _SLUG / FOOT**3
 # WGS-84 (NIMA TR8350.2): semi-major axis [m], first eccentricity squared
 _WGS84_A = 6378137.0
 _WGS84_E2 = 6.69437999014e-3
@@ -280,16 +279,16 @@ def _initialise(fdm, scenario: Scenario, frame: _RunwayFrame, wind: WindField, g
     """Position, trim and re-initialise with wind (module docstring); returns (trim, theta)."""
     ap = scenario.approach
     gs = math.radians(ap.glide_path_deg)
-    h0 = ap.start_height_ft * _FT + gear_height
+    h0 = ap.start_height_ft * FOOT + gear_height
     x0 = ap.aim_point_m - (h0 - gear_height) / math.tan(gs)
     y0 = ap.lateral_offset_m
     lat, lon = frame.lat_lon(x0, y0)
     fdm["ic/terrain-elevation-ft"] = scenario.runway.elevation_ft
     fdm["ic/lat-geod-rad"] = lat
     fdm["ic/long-gc-rad"] = lon
-    fdm["ic/h-agl-ft"] = h0 / _FT
+    fdm["ic/h-agl-ft"] = h0 / FOOT
     fdm["ic/vc-kts"] = ap.airspeed_kt
-    v_air = fdm["ic/vt-fps"] * _FT
+    v_air = fdm["ic/vt-fps"] * FOOT
     w0 = tuple(float(c) for c in wind.mean(x0, y0, h0))
     psi, gamma_a = _solve_crab(v_air, w0, frame.heading, gs)
     flap = float(flap_norm(math.radians(ap.flaps_deg)))
@@ -314,10 +313,10 @@ def _initialise(fdm, scenario: Scenario, frame: _RunwayFrame, wind: WindField, g
     # horizontal IC wind as magnitude and the direction the air moves TO (ic/vw-north-fps and
     # ic/vw-down-fps do not reach the winds model in JSBSim 1.3.3); the vertical wind enters with
     # the first step's atmosphere/wind-down-fps
-    fdm["ic/vw-mag-fps"] = math.hypot(w0[0], w0[1]) / _FT
+    fdm["ic/vw-mag-fps"] = math.hypot(w0[0], w0[1]) / FOOT
     fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(w0[1], w0[0]))
     fdm["ic/theta-rad"], fdm["ic/phi-rad"], fdm["ic/psi-true-rad"] = theta, 0.0, psi
-    fdm["ic/u-fps"], fdm["ic/v-fps"], fdm["ic/w-fps"] = (float(c) / _FT for c in uvw)
+    fdm["ic/u-fps"], fdm["ic/v-fps"], fdm["ic/w-fps"] = (float(c) / FOOT for c in uvw)
     fdm["ic/p-rad_sec"] = fdm["ic/q-rad_sec"] = fdm["ic/r-rad_sec"] = 0.0
     fdm.run_ic()
     return Controls(de=de, throttle=throttle), theta
@@ -363,13 +362,13 @@ def fly(scenario: Scenario | str | Path | dict) -> pd.DataFrame:
         t, lat, lon, h_ft = row[0], row[1], row[2], row[3]
         x_n, y_e = frame.north_east(lat, lon)
         x, y = frame.runway(x_n, y_e)
-        h = h_ft * _FT
-        v_n, v_e, v_d = row[7] * _FT, row[8] * _FT, row[9] * _FT
+        h = h_ft * FOOT
+        v_n, v_e, v_d = row[7] * FOOT, row[8] * FOOT, row[9] * FOOT
         w_mean = wind.mean(x, y, h)
         w_gust = wind.discrete_gusts(x)
-        w_turb = wind.turbulence(h, prev[i_vt] * _FT, dt, mean_wind=(float(w_mean[0]), float(w_mean[1])))
+        w_turb = wind.turbulence(h, prev[i_vt] * FOOT, dt, mean_wind=(float(w_mean[0]), float(w_mean[1])))
         controls = pilot(PilotInput(
-            t=t, x=x, y=y, h=h, h_gear=min(prev[i_g1], prev[i_g2]) * _FT,
+            t=t, x=x, y=y, h=h, h_gear=min(prev[i_g1], prev[i_g2]) * FOOT,
             x_dot=v_n * frame.c + v_e * frame.s, y_dot=-v_n * frame.s + v_e * frame.c, hdot=-v_d,
             V_cas=prev[i_vc] * KNOT, theta=row[14], phi=row[13], psi=row[15],
             p=row[10], q=row[11], r=row[12],
@@ -380,9 +379,9 @@ def fly(scenario: Scenario | str | Path | dict) -> pd.DataFrame:
             controls.throttle, controls.throttle, controls.brake, controls.brake,
             controls.spoiler, controls.steer,
             # mean wind into atmosphere/wind-*, discrete gusts + turbulence into atmosphere/gust-*
-            float(w_mean[0]) / _FT, float(w_mean[1]) / _FT, float(w_mean[2]) / _FT,
-            (float(w_gust[0]) + w_turb[0]) / _FT, (float(w_gust[1]) + w_turb[1]) / _FT,
-            (float(w_gust[2]) + w_turb[2]) / _FT,
+            float(w_mean[0]) / FOOT, float(w_mean[1]) / FOOT, float(w_mean[2]) / FOOT,
+            (float(w_gust[0]) + w_turb[0]) / FOOT, (float(w_gust[1]) + w_turb[1]) / FOOT,
+            (float(w_gust[2]) + w_turb[2]) / FOOT,
         )
         for setter, value in zip(set_cmd, values):
             setter(value)
@@ -419,13 +418,13 @@ def _truth_table(s: np.ndarray, a: np.ndarray, frame: _RunwayFrame, aircraft) ->
     area, span, chord = A["metrics/Sw-sqft"], A["metrics/bw-ft"], A["metrics/cbarw-ft"]
     qs = qbar_psf * area
     x_n, y_e = frame.north_east(S["position/lat-geod-rad"], S["position/long-gc-rad"])
-    w_n, w_e, w_d = (A[f"atmosphere/total-wind-{c}-fps"] * _FT for c in ("north", "east", "down"))
+    w_n, w_e, w_d = (A[f"atmosphere/total-wind-{c}-fps"] * FOOT for c in ("north", "east", "down"))
     w_x, w_y, w_z = runway_components(w_n, w_e, w_d, frame.heading)
     mass_slug = A["inertia/mass-slugs"]
     # specific force at the CG: (F_aero + F_prop + F_gear) / m  (body axes)
     spec = {
         ax: (A[f"forces/fb{ax}-aero-lbs"] + A[f"forces/fb{ax}-prop-lbs"] + A[f"forces/fb{ax}-gear-lbs"])
-        / mass_slug * _FT
+        / mass_slug * FOOT
         for ax in ("x", "y", "z")
     }
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -439,10 +438,10 @@ def _truth_table(s: np.ndarray, a: np.ndarray, frame: _RunwayFrame, aircraft) ->
             "Cm": A["moments/m-aero-lbsft"] / (qs * chord),
             "Cn": A["moments/n-aero-lbsft"] / (qs * span),
         }
-    h = S["position/h-agl-ft"] * _FT
+    h = S["position/h-agl-ft"] * FOOT
     cols = {
         "t": S["simulation/sim-time-sec"],
-        "alpha": A["aero/alpha-rad"], "beta": A["aero/beta-rad"], "V": A["velocities/vt-fps"] * _FT,
+        "alpha": A["aero/alpha-rad"], "beta": A["aero/beta-rad"], "V": A["velocities/vt-fps"] * FOOT,
         "p": S["velocities/p-rad_sec"], "q": S["velocities/q-rad_sec"], "r": S["velocities/r-rad_sec"],
         "phi": S["attitude/phi-rad"], "theta": S["attitude/theta-rad"], "psi": S["attitude/psi-rad"],
         "h": h, "h_b": A["aero/h_b-mac-ft"],
@@ -458,19 +457,19 @@ def _truth_table(s: np.ndarray, a: np.ndarray, frame: _RunwayFrame, aircraft) ->
         "N1_1": A["propulsion/engine[0]/n1"], "N1_2": A["propulsion/engine[1]/n1"],
         "N2_1": A["propulsion/engine[0]/n2"], "N2_2": A["propulsion/engine[1]/n2"],
         "wow": ((A["gear/unit[1]/WOW"] > 0) | (A["gear/unit[2]/WOW"] > 0)).astype(np.int64),
-        "u": S["velocities/u-fps"] * _FT, "v": S["velocities/v-fps"] * _FT, "w": S["velocities/w-fps"] * _FT,
-        "V_N": S["velocities/v-north-fps"] * _FT, "V_E": S["velocities/v-east-fps"] * _FT,
-        "V_D": S["velocities/v-down-fps"] * _FT,
+        "u": S["velocities/u-fps"] * FOOT, "v": S["velocities/v-fps"] * FOOT, "w": S["velocities/w-fps"] * FOOT,
+        "V_N": S["velocities/v-north-fps"] * FOOT, "V_E": S["velocities/v-east-fps"] * FOOT,
+        "V_D": S["velocities/v-down-fps"] * FOOT,
         "x_N": x_n, "y_E": y_e,
         "lat": S["position/lat-geod-rad"], "lon": S["position/long-gc-rad"],
         # radio altitude: mean height of the two main-gear contact points
-        "h_radio": 0.5 * (A["gear/unit[1]/AGL-ft"] + A["gear/unit[2]/AGL-ft"]) * _FT,
+        "h_radio": 0.5 * (A["gear/unit[1]/AGL-ft"] + A["gear/unit[2]/AGL-ft"]) * FOOT,
         "a_x": spec["x"], "a_y": spec["y"], "a_N": -spec["z"],
         "alpha_dot": A["aero/alphadot-rad_sec"], "beta_dot": A["aero/betadot-rad_sec"],
         "p_dot": A["accelerations/pdot-rad_sec2"], "q_dot": A["accelerations/qdot-rad_sec2"],
         "r_dot": A["accelerations/rdot-rad_sec2"],
         "rho": A["atmosphere/rho-slugs_ft3"] * _SLUG_FT3, "T_s": A["atmosphere/T-R"] / 1.8,
-        "h_p": A["atmosphere/pressure-altitude"] * _FT, "mass": mass_slug * _SLUG,
+        "h_p": A["atmosphere/pressure-altitude"] * FOOT, "mass": mass_slug * _SLUG,
     }
     return pd.DataFrame(cols)
 
@@ -492,7 +491,7 @@ def sample_derivatives(truth: pd.DataFrame, scenario: Scenario, aircraft=None) -
     sampled = truth.iloc[rows]
     # h_b as logged (ground effect at the flight's attitude); the CG altitude for the atmosphere
     conditions = sampled[["t", "V", "alpha", "beta", "h_b", "p", "q", "r", "de", "da", "dr", "df"]].assign(
-        altitude=sampled["h"].to_numpy() + scenario.runway.elevation_ft * _FT
+        altitude=sampled["h"].to_numpy() + scenario.runway.elevation_ft * FOOT
     )
     return true_derivatives(conditions, aircraft=aircraft or scenario.aircraft_path).reset_index(drop=True)
 

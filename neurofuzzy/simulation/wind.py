@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from neurofuzzy.flight.units import KNOT
+from neurofuzzy.flight.units import FOOT, KNOT
 
 __all__ = [
     "WindField",
@@ -42,7 +42,6 @@ __all__ = [
     "microburst_velocity",
 ]
 
-_FT = 0.3048  # m per foot
 _SCHEDULE_COORDINATES = ("distance", "height")
 _GUST_AXES = ("longitudinal", "lateral", "vertical")
 # Oseguera-Bowles shape constants (TM-100632, eq. 3): c1, c2 of the vertical profile.
@@ -156,11 +155,11 @@ def dryden_scales(h, wind_20ft):
     Returns:
         ``(L_u, L_v, L_w, sigma_u, sigma_v, sigma_w)`` [m, m, m, m/s, m/s, m/s], each ``(...)``.
     """
-    h_ft = np.clip(h / _FT, 10.0, 1000.0)
+    h_ft = np.clip(h / FOOT, 10.0, 1000.0)
     # L_w = h,  L_u = L_v = h / (0.177 + 0.000823 h)^1.2   (h in ft)
     base = 0.177 + 0.000823 * h_ft
-    l_w = h_ft * _FT
-    l_u = h_ft / base**1.2 * _FT
+    l_w = h_ft * FOOT
+    l_u = h_ft / base**1.2 * FOOT
     # sigma_w = 0.1 W20,  sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4
     sigma_w = 0.1 * wind_20ft + 0.0 * h_ft
     sigma_u = sigma_w / base**0.4

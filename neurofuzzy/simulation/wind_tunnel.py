@@ -27,6 +27,7 @@ import pandas as pd
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import isa_temperature, speed_of_sound
 from neurofuzzy.simulation.jsbsim_root import SURFACE_POSITIONS, flap_norm, open_fdm, surface_gearing
+from neurofuzzy.flight.units import FOOT
 
 __all__ = [
     "true_derivatives",
@@ -36,7 +37,6 @@ __all__ = [
     "CONDITION_COLUMNS",
 ]
 
-_FT = 0.3048
 _SURFACE_COMMANDS = {"de": "fcs/elevator-cmd-norm", "da": "fcs/aileron-cmd-norm", "dr": "fcs/rudder-cmd-norm"}
 _COEFFS = ("Cx", "Cy", "CN", "Cl", "Cm", "Cn")
 
@@ -85,7 +85,7 @@ class _Tunnel:
                             ("fcs/pitch-trim-cmd-norm", 0.0), ("fcs/roll-trim-cmd-norm", 0.0),
                             ("fcs/yaw-trim-cmd-norm", 0.0)):
             fdm[name] = value
-        self.span, self.chord = fdm["metrics/bw-ft"] * _FT, fdm["metrics/cbarw-ft"] * _FT
+        self.span, self.chord = fdm["metrics/bw-ft"] * FOOT, fdm["metrics/cbarw-ft"] * FOOT
 
     def evaluate(self, c: dict) -> tuple[np.ndarray, dict]:
         """Coefficients ``(6,)`` (Cx, Cy, CN, Cl, Cm, Cn) at condition ``c`` (SI, rad; pitch
@@ -95,9 +95,9 @@ class _Tunnel:
         flap = float(flap_norm(c["df"]))
         fdm["fcs/flap-cmd-norm"] = flap
         fdm["fcs/flap-pos-norm"] = flap
-        fdm["ic/terrain-elevation-ft"] = (c["altitude"] - c["h"]) / _FT
-        fdm["ic/h-agl-ft"] = c["h"] / _FT
-        fdm["ic/vt-fps"] = c["V"] / _FT
+        fdm["ic/terrain-elevation-ft"] = (c["altitude"] - c["h"]) / FOOT
+        fdm["ic/h-agl-ft"] = c["h"] / FOOT
+        fdm["ic/vt-fps"] = c["V"] / FOOT
         fdm["ic/alpha-rad"] = c["alpha"]
         fdm["ic/beta-rad"] = c["beta"]
         fdm["ic/theta-rad"] = c["theta"]
