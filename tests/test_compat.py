@@ -110,6 +110,13 @@ def _flight(duration, turns, cy_beta, seed, dt=0.02, gusts=True):
     return truth
 
 
+def _gear_below_cg(truth):
+    """(L_EB r)_down of the 737's radio-altimeter point r at the truth's attitudes [m]."""
+    rx, ry, rz = load_aircraft().radio_altimeter
+    phi, theta = truth["phi"], truth["theta"]
+    return -np.sin(theta) * rx + np.sin(phi) * np.cos(theta) * ry + np.cos(phi) * np.cos(theta) * rz
+
+
 def _record(truth, *, noise=True, biases=None, seed=1, offsets=True):
     """Sample the truth at each channel's own rate (with a phase offset), add noise and biases."""
     rng = np.random.default_rng(seed)
@@ -120,7 +127,8 @@ def _record(truth, *, noise=True, biases=None, seed=1, offsets=True):
         "phi": truth["phi"], "psi": np.mod(truth["psi"], 2 * math.pi), "V_G": V_G,
         "drift": np.angle(np.exp(1j * (np.arctan2(truth["V_E"], truth["V_N"]) - truth["psi"]))),
         "hdot": -truth["V_D"], "alpha": truth["alpha"], "V_a": truth["V"], "dr": truth["dr"],
-        "h_radio": truth["h"], "wind_speed": np.hypot(truth["W_N"], truth["W_E"]),
+        # the radio height is the main gear's (the 737 config's radio_altimeter point), h the CG's
+        "h_radio": truth["h"] - _gear_below_cg(truth), "wind_speed": np.hypot(truth["W_N"], truth["W_E"]),
         "wind_from": np.mod(np.arctan2(-truth["W_E"], -truth["W_N"]), 2 * math.pi),
     }
     channels = {}

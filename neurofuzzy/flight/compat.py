@@ -507,7 +507,10 @@ def _measurement_channels(record, opts: CompatOptions, aircraft: Aircraft, side_
         # above h_radio_max the radio height follows the terrain, not the filter's flat datum
         low = hr <= opts.h_radio_max
         if low.any():
-            chans["h_radio"] = (t[low], hr[low])
+            # the radio height is that of the config's radio_altimeter point (the main gear), the
+            # state's h that of the CG: kinematics.radio_height takes the point as its aux
+            antenna = [np.full(int(low.sum()), c) for c in aircraft.radio_altimeter]
+            chans["h_radio"] = (t[low], hr[low], *antenna)
     chans["V_a"] = _true_airspeed(record)
     if opts.gps_position and "lat" in record and "lon" in record:
         t, x_n, y_e = gps_positions(record, _gps_reference(record))
@@ -667,7 +670,12 @@ def _initial_state(chans: dict, names: tuple[str, ...], opts: CompatOptions, air
     # air velocity with beta = 0:  v_a = V (cos alpha, 0, sin alpha)
     air = va * np.array([math.cos(alpha), 0.0, math.sin(alpha)])
     x[km.WN:km.WD + 1] = L.T @ (x[km.U:km.W + 1] - air)
-    x[km.H] = first("h_radio", h0)
+    if "h_radio" in chans and len(chans["h_radio"][0]):
+        # CG height h = h_radio + (L_EB r)_down, r the radio altimeter's point; with h = 0 in x,
+        # radio_height(x) = -(L_EB r)_down at the first attitude
+        x[km.H] = first("h_radio") - km.radio_height(x, aircraft.radio_altimeter)[0]
+    else:
+        x[km.H] = h0
     x[km.XN], x[km.YE] = position0
     std = np.empty(len(names))
     std[km.U:km.W + 1] = opts.std0_velocity
@@ -993,7 +1001,10 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
     accel, in_gap, gaps = _inputs(record, steps, opts, not opts.multirate)
 
     # without a usable radio height the height is the pressure altitude at the start + integrated hdot
-    h0 = float(np.interp(steps[0], *_samples(record, "h_p"))) if "h_p" in record else 0.0
+    # (less the field elevation where it is known: the height above the runway)
+    h0 = 0.0
+    if "h_p" in record:
+        h0 = float(np.interp(steps[0], *_samples(record, "h_p"))) - record.meta.get("field_elevation", 0.0)
     x0, P0 = _initial_state(chans, names, opts, ac, steps[0], h0, _initial_position(record, steps[0]))
     q = _process_noise(n, opts, _angular_acceleration_noise(opts, moment))
     on_ground = _on_ground(record, steps, ac)

@@ -14,7 +14,8 @@ from them; see :mod:`neurofuzzy.flight.coefficients` ("Accuracy and what limits 
 
 State vector (SI, radians), index constants below:
 ``u, v, w`` ground-relative body velocity [m/s]; ``phi, theta, psi`` Euler angles 3-2-1 (psi not
-wrapped inside the filter); ``h`` height [m, up]; ``x_N, y_E`` position [m]; ``p, q, r`` body rates
+wrapped inside the filter); ``h`` height of the CG above the runway [m, up] (the radio height is
+that of the main gear: :func:`radio_height`); ``x_N, y_E`` position [m]; ``p, q, r`` body rates
 [rad/s]; ``p_dot, q_dot, r_dot`` [rad/s^2]; ``W_N, W_E, W_D`` velocity of the air [m/s, NED];
 ``b_ax, b_ay, b_aN`` accelerometer biases [m/s^2] (measured = true + bias); ``b_alpha`` vane
 bias, ``b_psi`` heading bias [rad]; optionally ``CY0, CYb, CYdr`` of the side-force relation,
@@ -47,6 +48,7 @@ __all__ = [
     "air_data",
     "measurement",
     "moment_model",
+    "radio_height",
     "MOMENT_RATE",
     "MEASUREMENTS",
     "ANGLE_MEASUREMENTS",
@@ -287,7 +289,27 @@ def moment_model(channel: str, x: np.ndarray, aux, beta: float | None = None) ->
     return qf * float(theta @ phi_reg), gradient
 
 
-def measurement(channel: str, x: np.ndarray, aux: tuple[float, float] = (0.0, 0.0)):
+def radio_height(x: np.ndarray, antenna) -> tuple[float, np.ndarray]:
+    """Height above the ground of the point ``antenna`` (body axes from the CG [m], ``(3,)``: the
+    aircraft config's ``radio_altimeter``, the main gear's contact point) and its gradient ``(n,)``.
+
+    h_radio = h - (L_EB r)_down = h - (-sin(theta) r_x + sin(phi) cos(theta) r_y
+    + cos(phi) cos(theta) r_z), with ``h`` the CG height (flat ground; Stevens, Lewis & Johnson,
+    *Aircraft Control and Simulation*, 3rd ed., eq. 1.3-20 for L_EB). JSBSim's gear AGL
+    (``gear/unit[i]/AGL-ft``) follows it to 1e-6 m.
+    """
+    rx, ry, rz = (float(v) for v in antenna)
+    sf, cf = math.sin(x[PHI]), math.cos(x[PHI])
+    st, ct = math.sin(x[THE]), math.cos(x[THE])
+    down = -st * rx + sf * ct * ry + cf * ct * rz
+    h = np.zeros(x.shape[0])
+    h[H] = 1.0
+    h[PHI] = -(cf * ct * ry - sf * ct * rz)
+    h[THE] = -(-ct * rx - sf * st * ry - cf * st * rz)
+    return x[H] - down, h
+
+
+def measurement(channel: str, x: np.ndarray, aux: tuple[float, ...] = (0.0, 0.0)):
     """Predicted value of one channel and its gradient.
 
     Args:
@@ -298,16 +320,20 @@ def measurement(channel: str, x: np.ndarray, aux: tuple[float, float] = (0.0, 0.
             ``moment_l``/``moment_n`` ``(Q [1/s^2], s = b / (2 V) [s], da, dr [rad])`` and
             ``moment_m`` ``(Q, s = cbar / (2 V), de, CN_m)`` (``CN_m = a_N / (qbar S / m)``, the
             normal-force coefficient the accelerometer measures) with ``Q = qbar S l / I`` of that
-            axis (l = b or cbar) from the recorded air data; unused otherwise.
+            axis (l = b or cbar) from the recorded air data; for ``h_radio`` the position of the
+            radio altimeter's reference point ``(r_x, r_y, r_z, unused)`` [m] (:func:`radio_height`;
+            two items or none: at the CG); unused otherwise.
 
     Returns: ``(y, h)`` with ``h (n,)`` = dy/dx.
     """
     n = x.shape[0]
     h = np.zeros(n)
-    if channel in ("theta", "phi", "h_radio", "x_N", "y_E", "W_N", "W_E"):
-        i = {"theta": THE, "phi": PHI, "h_radio": H, "x_N": XN, "y_E": YE, "W_N": WN, "W_E": WE}[channel]
+    if channel in ("theta", "phi", "x_N", "y_E", "W_N", "W_E"):
+        i = {"theta": THE, "phi": PHI, "x_N": XN, "y_E": YE, "W_N": WN, "W_E": WE}[channel]
         h[i] = 1.0
         return x[i], h
+    if channel == "h_radio":
+        return radio_height(x, aux[:3] if len(aux) >= 3 else (0.0, 0.0, 0.0))
     if channel == "psi":
         # heading channel = psi + b_psi
         h[PSI] = h[BPS] = 1.0
