@@ -81,7 +81,9 @@ JSBSim truth; crosswind / microburst scenarios, default options of the compatibi
 Air data:
 - density from the recorded pressure altitude ``h_p`` and static temperature ``T_s``
   (rho = p(h_p) / (R T_s)); ``h_p`` alone: ISA temperature at ``h_p``; neither: ISA at the
-  state's height ``h`` (a sea-level field; a DataWarning says so);
+  record's field elevation plus the state's height ``h`` (a DataWarning says so), or without a
+  field elevation at ``h`` (a sea-level field; a DataWarning says so). ``read_fdr`` forms ``h_p``
+  from the radio height and the field elevation (or the GPS height) where it is not recorded;
 - qbar = rho V^2 / 2 with the state's true airspeed ``V``; mach = V / a(T), a = sqrt(gamma R T);
 - h_b = height of the aerodynamic reference point above the ground over the span, the definition
   of JSBSim's ``aero/h_b-mac-ft`` (FGAuxiliary: (h_agl,cg - (L_EB r_arp)_down) / b, with r_arp the
@@ -98,6 +100,11 @@ next to a wow sample that reads 1 counts as on the ground); at rows without wow 
 altitude below ``ground_radio_altitude`` (a radio altimeter reads ~0 at main-gear contact; the
 simulation's ``h_radio`` is the main-gear height); at rows without either, the state's CG height
 ``h`` below the aircraft's ``gear_height`` (the CG height with the gear on the ground).
+
+Rows that read a spike or a stuck stretch of any channel (:mod:`neurofuzzy.flight.quality`;
+within one sample period of it) keep their values and have ``quality_ok = False``; ``model_row =
+airborne & quality_ok`` are the rows to fit models on. A 3-sample 5-g spike of a_N made two rows
+of CN 5.8 on the crosswind scenario; with it left out of the filter the others are as without it.
 """
 
 from __future__ import annotations
@@ -117,6 +124,7 @@ from neurofuzzy.flight.atmosphere import density, isa_pressure, isa_temperature,
 from neurofuzzy.flight.axial_thrust import AxialThrust, axial_regressors, smooth_thrust
 from neurofuzzy.flight.engine import thrust
 from neurofuzzy.flight.frames import body_to_ned
+from neurofuzzy.flight.quality import QualityReport, screen_record
 from neurofuzzy.flight.reduced_frequency import HarmonicFit, reduced_frequency
 from neurofuzzy.flight.resample import is_uniform, resample, time_tolerance
 from neurofuzzy.metrics import r2_score
@@ -136,7 +144,7 @@ COEFFICIENTS = ("Cx", "Cy", "CN", "Cl", "Cm", "Cn")
 PROCESSED_COLUMNS = (
     "t", "Cx", "Cy", "CN", "Cl", "Cm", "Cn", "mach", "qbar", "V", "h", "h_b", "hdot", "alpha",
     "alpha_dot", "beta", "beta_dot", "phi", "p", "q", "r", "de", "da", "dr", "ds", "df", "k1", "k2",
-    "thrust", "thrust_std", "airborne",
+    "thrust", "thrust_std", "airborne", "quality_ok", "model_row",
 )
 #: k1 = w1 L / V with L = cbar ("chord": the paper's k1 = w1 cbar / V) or cbar / 2 ("semichord":
 #: the usual k1 = w1 cbar / (2V)). k2 is always w2 b / (2V).
@@ -351,9 +359,21 @@ def _density_and_temperature(record, t, h):
             temp, source = isa_temperature(h_p), "h_p, ISA temperature"
         # rho = p(h_p) / (R T)
         return density(isa_pressure(h_p), temp), temp, source
+    elevation = record.meta.get("field_elevation")
+    if elevation is not None:
+        # the state's h is the height above the runway
+        warnings.warn(
+            f"record has no pressure altitude h_p: density and Mach use the ISA at the field elevation "
+            f"{elevation:.0f} m + the state's height h",
+            DataWarning,
+            stacklevel=3,
+        )
+        temp = isa_temperature(elevation + h)
+        return density(isa_pressure(elevation + h), temp), temp, "ISA at field elevation + h"
     warnings.warn(
-        "record has no pressure altitude h_p: density and Mach use the ISA at the state's height h "
-        "(a sea-level field)",
+        "record has no pressure altitude h_p and no field elevation: density and Mach use the ISA at "
+        "the state's height h (a sea-level field; a 600-ft field makes CN 1.4 % low); give the field "
+        "elevation (read_fdr field_elevation_ft, the mapping's runway.field_elevation_ft)",
         DataWarning,
         stacklevel=3,
     )
@@ -465,7 +485,8 @@ def _derivative(x, dt, options: CoefficientOptions):
 
 
 def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
-                         options: CoefficientOptions | None = None) -> pd.DataFrame:
+                         options: CoefficientOptions | None = None,
+                         quality: QualityReport | None = None) -> pd.DataFrame:
     """The processed table: coefficients, air data, controls, reduced frequencies, airborne flag.
 
     Args:
@@ -476,12 +497,20 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
             controls, N1/N2, and h_p, T_s, wow, h_radio where recorded).
         aircraft: :class:`~neurofuzzy.flight.aircraft.Aircraft`, a YAML path, or None (JSBSim 737).
         options: :class:`CoefficientOptions`.
+        quality: the record's spikes and stuck stretches
+            (:class:`~neurofuzzy.flight.quality.QualityReport`); ``None``:
+            :func:`~neurofuzzy.flight.quality.screen_record` with the defaults, as ``reconstruct``
+            does; ``QualityReport()``: none.
 
     Returns:
-        DataFrame ``(N, 31)`` with :data:`PROCESSED_COLUMNS` (SI, radians; docs/interfaces.md
+        DataFrame ``(N, 33)`` with :data:`PROCESSED_COLUMNS` (SI, radians; docs/interfaces.md
         "Processed table"). NaN where a needed channel has no data (outside its span or in a gap;
-        a DataWarning counts them). ``attrs``: ``options``, ``aircraft``, ``spool``, ``density``,
-        ``airborne_source``, ``k1_reference_length`` [m].
+        a DataWarning counts them). ``quality_ok`` is False on the rows within one sample period
+        of a flagged sample of any channel (the row's coefficients and inputs read it, the
+        state there was bridged over it); such rows keep their values. ``model_row =
+        airborne & quality_ok``: the rows to fit models on. ``attrs``: ``options``, ``aircraft``,
+        ``spool``, ``density``, ``airborne_source``, ``k1_reference_length`` [m], ``quality``
+        (the flagged stretches, dicts).
 
     Raises:
         TypeError: state not a DataFrame. ValueError: missing state columns or channels, NaN in
@@ -523,6 +552,10 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
                           stacklevel=2)
             controls[name] = np.full(t.shape, np.nan)
     airborne, airborne_source = _airborne(record, t, col["h"], ac, options)
+    if quality is not None and not isinstance(quality, QualityReport):
+        raise TypeError(f"quality must be a QualityReport (screen_record) or None, got {type(quality).__name__}")
+    screening = screen_record(record, ac) if quality is None else quality
+    quality_ok = ~screening.rows_touched(t, record)
     mass = ac.mass if options.mass is None else options.mass
 
     engine_thrust, spool, samples = _engine_thrust(record, t, mach, rho, ac, options)
@@ -533,7 +566,7 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
         q_hat = col["q"] * ac.cbar / (2.0 * col["V"])
         smoothed, thrust_std = smooth_thrust(
             t, *samples, mass * a_cg[:, 0], qbar * ac.S, axial_regressors(col["alpha"], controls["de"], q_hat),
-            airborne, rated, options.axial_thrust,
+            airborne & quality_ok, rated, options.axial_thrust,
         )
         # no thrust where the spool speeds have none (gaps, outside their span): nothing is bridged
         covered = np.isfinite(thrust_total)
@@ -575,6 +608,8 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
         "thrust": thrust_total,
         "thrust_std": thrust_std,
         "airborne": airborne,
+        "quality_ok": quality_ok,
+        "model_row": airborne & quality_ok,
     })[list(PROCESSED_COLUMNS)]
     incomplete = table[list(COEFFICIENTS) + ["mach", "de", "da", "dr"]].isna().any(axis=1).to_numpy()
     complete = np.flatnonzero(~incomplete)
@@ -602,9 +637,20 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
             DataWarning,
             stacklevel=2,
         )
+    flagged = ~table["quality_ok"].to_numpy()
+    if flagged.any():
+        warnings.warn(
+            f"{int(flagged.sum())} of {len(table)} rows (t = {table['t'].iloc[np.argmax(flagged)]:.2f} s first) "
+            f"touch samples flagged as spikes or stuck ({', '.join(screening.channels)}): quality_ok and "
+            "model_row are False there (attrs['quality'])",
+            DataWarning,
+            stacklevel=2,
+        )
     table.attrs.update(
         options=asdict(options), aircraft=ac.name, spool=spool, density=density_source,
         airborne_source=airborne_source, k1_reference_length=k1_length,
+        quality=[{"channel": f.channel, "t_start": f.t_start, "t_end": f.t_end, "kind": f.kind, **f.evidence}
+                 for f in screening.flags],
     )
     return table
 
