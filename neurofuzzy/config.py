@@ -15,10 +15,11 @@ Every YAML file of the project (run, pipeline, mapping, aircraft, scenario confi
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 import types
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal, Union
 
@@ -28,6 +29,8 @@ __all__ = [
     "ConfigError",
     "ConfigTypeError",
     "from_mapping",
+    "check_fields",
+    "positive",
     "to_plain",
     "onto_defaults",
     "read_yaml",
@@ -147,11 +150,51 @@ def from_mapping(cls, raw, where: str = ""):
             raise ConfigError(f"{path}: required key is missing")
     try:
         return cls(**kwargs)
-    except ConfigError:
+    except ConfigError as exc:
+        # a check_fields error names the class; in a file the section's key path says more
+        own = f"{cls.__name__}."
+        if where and str(exc).startswith(own):
+            raise type(exc)(f"{where}.{str(exc)[len(own):]}") from exc
         raise
     except (TypeError, ValueError) as exc:
         error = ConfigTypeError if isinstance(exc, TypeError) else ConfigError
         raise error(f"{name}: {exc}") from exc
+
+
+def positive(value) -> str | None:
+    """Rule of :func:`check_fields`: every number in ``value`` (a number, or a tuple of them) is
+    finite and > 0; ``None`` and non-numbers pass (their type is checked by annotation)."""
+    items = value if isinstance(value, (tuple, list)) else (value,)
+    numbers = [v for v in items if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    if any(not (math.isfinite(v) and v > 0) for v in numbers):
+        return "positive numbers" if isinstance(value, (tuple, list)) else "a positive number"
+    return None
+
+
+def check_fields(instance, rules: Mapping[str, Callable[[Any], str | None]] | None = None,
+                 default_rule: Callable[[Any], str | None] | None = None, *,
+                 where: str | None = None) -> None:
+    """Check a dataclass instance made in Python as :func:`from_mapping` checks a file: each
+    field against its annotation, then against its rule (``rules[name]``, else ``default_rule``).
+
+    A rule takes the value and returns ``None`` when it is fine, else what was expected
+    (``"a positive number"``). Call it from ``__post_init__``; the error names ``where.field``
+    (``where`` defaults to the class name), so a config's own checks and a YAML file's read the
+    same.
+
+    Raises:
+        ConfigTypeError: a value of the wrong type. ConfigError: a value its rule rejects.
+    """
+    cls = type(instance)
+    where = cls.__name__ if where is None else where
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(instance):
+        value = getattr(instance, f.name)
+        _convert(value, hints[f.name], f"{where}.{f.name}")
+        rule = (rules or {}).get(f.name, default_rule)
+        problem = None if rule is None else rule(value)
+        if problem:
+            raise ConfigError(f"{where}.{f.name}: expected {problem}, got {value!r}")
 
 
 def onto_defaults(defaults, raw: Mapping) -> dict:

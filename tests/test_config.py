@@ -52,3 +52,34 @@ def test_builds_nested_sections_with_conversions():
 def test_errors_name_the_key_path(raw, error, message):
     with pytest.raises(error, match=message):
         from_mapping(Outer, raw, "run")
+
+
+def test_check_fields_checks_a_config_made_in_python_as_a_file_is_checked():
+    """One mechanism: the annotation and a value rule, named by the field, whether the config
+    was built in Python (check_fields in __post_init__) or from a file (from_mapping, where the
+    error names the key path instead of the class)."""
+    from neurofuzzy.config import check_fields, positive
+
+    @dataclass(frozen=True)
+    class Options:
+        gain: float = 1.0
+        window: int = 3
+        pair: tuple[float, float] | None = None
+        mode: Literal["x", "y"] = "x"
+
+        def __post_init__(self):
+            check_fields(self, {"mode": lambda v: None}, positive)
+
+    Options(gain=2, window=5, pair=(1.0, 2.0))  # an int is a float, as in a file
+    cases = [
+        (dict(gain=-1.0), ConfigError, r"^Options\.gain: expected a positive number, got -1\.0$"),
+        (dict(gain="a"), ConfigTypeError, r"^Options\.gain: expected float, got 'a'$"),
+        (dict(window=2.5), ConfigTypeError, r"^Options\.window: expected int, got 2\.5$"),
+        (dict(pair=(1.0, 0.0)), ConfigError, r"^Options\.pair: expected positive numbers"),
+        (dict(mode="z"), ConfigError, r"^Options\.mode: expected one of \['x', 'y'\]"),
+    ]
+    for kwargs, error, message in cases:
+        with pytest.raises(error, match=message):
+            Options(**kwargs)
+    with pytest.raises(ConfigError, match=r"^section\.gain: expected a positive number, got 0\.0$"):
+        from_mapping(Options, {"gain": 0.0}, "section")
