@@ -7,6 +7,7 @@ their wall time, and one error line with exit status 2 for every failure a user 
 from __future__ import annotations
 
 import contextlib
+import re
 import sys
 import time
 import warnings
@@ -38,6 +39,12 @@ def printed_warnings(file=None):
             yield caught
         finally:
             report_warnings(caught, file=file)
+
+
+def plain(doc: str | None) -> str:
+    """A module docstring as help text: reStructuredText markup (````x````, ``:func:`x```) taken out."""
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", doc or "")
+    return text.replace("``", "")
 
 
 def error_line(command: str, exc: BaseException) -> str:

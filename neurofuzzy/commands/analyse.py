@@ -19,14 +19,14 @@ import sys
 from pathlib import Path
 
 from neurofuzzy.commands import COMMANDS
-from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line
+from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line, plain
 from neurofuzzy.commands._options import add_config_arguments, add_record_arguments, output_folder, resolve_config
 
 N_STAGES = 7
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser("analyse", help=COMMANDS["analyse"], description=__doc__,
+    parser = subparsers.add_parser("analyse", help=COMMANDS["analyse"], description=plain(__doc__),
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("fdr", metavar="FDR", type=Path, help="FDR file (decoded CSV)")
     add_record_arguments(parser)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from neurofuzzy._paths import CONFIG_DIR
 from neurofuzzy.commands import COMMANDS
-from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line
+from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line, plain
 from neurofuzzy.commands._options import add_config_arguments, output_folder, resolve_config
 from neurofuzzy.commands.analyse import N_STAGES, failed, print_closing
 
@@ -26,7 +26,7 @@ DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "crosswind_landing.yaml"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser("pipeline", help=COMMANDS["pipeline"], description=__doc__,
+    parser = subparsers.add_parser("pipeline", help=COMMANDS["pipeline"], description=plain(__doc__),
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO,
                         help=f"scenario YAML (default {DEFAULT_SCENARIO.relative_to(CONFIG_DIR.parent)})")

@@ -22,14 +22,14 @@ import yaml
 
 from neurofuzzy.flight.units import G0
 from neurofuzzy.commands import COMMANDS
-from neurofuzzy.commands._console import USER_ERRORS, error_line, printed_warnings
+from neurofuzzy.commands._console import USER_ERRORS, error_line, plain, printed_warnings
 from neurofuzzy.commands._options import add_config_arguments, add_record_arguments, output_folder, resolve_config
 
 _K1_CONVENTIONS = ("chord", "semichord")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser("process", help=COMMANDS["process"], description=__doc__)
+    parser = subparsers.add_parser("process", help=COMMANDS["process"], description=plain(__doc__))
     parser.add_argument("fdr", metavar="FDR", type=Path, help="FDR file (CSV)")
     add_record_arguments(parser)
     add_config_arguments(parser)

@@ -8,13 +8,14 @@ from pathlib import Path
 
 from neurofuzzy.analysis.report import rebuild_report
 from neurofuzzy.commands import COMMANDS
+from neurofuzzy.commands._console import plain
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "report",
         help=COMMANDS["report"],
-        description=__doc__,
+        description=plain(__doc__),
     )
     parser.add_argument("run_dir", metavar="RUN_DIR", type=Path, help="run folder (e.g. runs/default)")
     parser.add_argument("--title", default=None, help="report title")

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from neurofuzzy.commands import COMMANDS
+from neurofuzzy.commands._console import plain
 from neurofuzzy.flight.fdr import write_fdr
 from neurofuzzy.simulation.simulate import SCENARIO_DIR, Scenario, landing_summary, load_scenario, simulate
 from neurofuzzy.flight.units import FOOT
@@ -26,7 +27,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "simulate",
         help=COMMANDS["simulate"],
-        description=__doc__,
+        description=plain(__doc__),
     )
     parser.add_argument("scenario", metavar="SCENARIO",
                         help=f"scenario YAML file or built-in name ({builtin})")
