@@ -7,15 +7,21 @@ that ``torch.load(path, weights_only=True)`` reads it:
 ``hparams`` (constructor keywords), ``state_dict``, ``input_names``, ``target``, ``units``
 (name -> unit or ``None``, inputs and target), ``scaling`` (``x_min``, ``x_max`` lists),
 ``envelope`` (input name -> ``[min, max]`` of the training data), ``metrics``, ``config``
-(the resolved run configuration) and ``metadata`` (any other plain-data keys given).
+(the resolved run configuration), ``metadata`` (any other plain-data keys given) and ``digest``
+(SHA-256 of all the other keys, so that a changed byte anywhere in the content is found; a file
+without it loads unchecked).
 
-``load_model`` rebuilds the module and returns a ``LoadedModel``: ``predict`` takes a DataFrame
+``load_model`` checks every key of the file, rebuilds the module and returns a ``LoadedModel``
+(a corrupt, truncated or foreign file is a ``ValueError`` naming it): ``predict`` takes a DataFrame
 or a dict of physical-unit inputs by name and warns (``EnvelopeWarning``) where they leave the
 training envelope; calling it on a tensor ``x (B, k)`` is the differentiable module itself.
 """
 
 from __future__ import annotations
 
+import hashlib
+import math
+import pickle
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -72,6 +78,33 @@ def _plain(value, where: str):
     )
 
 
+def _digest(content: Mapping) -> str:
+    """SHA-256 (hex) of a model file's content without its ``digest``: keys sorted, tensors by
+    dtype, shape and bytes, other values by type and ``repr``."""
+    h = hashlib.sha256()
+
+    def feed(value) -> None:
+        if isinstance(value, torch.Tensor):
+            flat = torch.empty(value.numel(), dtype=value.dtype)  # (n,), a fresh dense copy
+            flat.copy_(value.detach().reshape(-1))
+            h.update(f"T{value.dtype}{tuple(value.shape)}:".encode())
+            h.update(flat.view(torch.uint8).numpy().tobytes())
+        elif isinstance(value, Mapping):
+            h.update(f"D{len(value)}:".encode())
+            for key, item in sorted(value.items(), key=lambda kv: repr(kv[0])):
+                feed(key)
+                feed(item)
+        elif isinstance(value, (list, tuple)):
+            h.update(f"L{len(value)}:".encode())
+            for item in value:
+                feed(item)
+        else:
+            h.update(f"{type(value).__name__}:{value!r};".encode())
+
+    feed({key: item for key, item in content.items() if key != "digest"})
+    return h.hexdigest()
+
+
 def save_model(model: nn.Module, path, metadata: Mapping | None = None, *, dataset=None) -> Path:
     """Write ``model`` and what is needed to use it to one file at ``path``.
 
@@ -87,8 +120,16 @@ def save_model(model: nn.Module, path, metadata: Mapping | None = None, *, datas
             ``x_min``/``x_max`` (its training range).
 
     Returns: the path written.
+
+    Raises ``ValueError`` for a model whose parameters or buffers hold NaN or infinite values.
     """
     kind = _kind_of(model)
+    bad = _non_finite(model.state_dict())
+    if bad:
+        raise ValueError(
+            f"the model's tensors {bad} hold NaN or infinite values (a diverged fit?); "
+            "such a model is not saved"
+        )
     given = dict(_plain(dict(metadata or {}), "metadata"))
     names = list(model.input_names)
     x_min, x_max = model.x_min.tolist(), model.x_max.tolist()
@@ -133,6 +174,7 @@ def save_model(model: nn.Module, path, metadata: Mapping | None = None, *, datas
         "config": given.pop("config", {}),
         "metadata": given,
     }
+    content["digest"] = _digest(content)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save(content, path)
@@ -223,14 +265,53 @@ class LoadedModel:
         return y_hat.cpu().numpy().astype(np.float64)
 
 
-def load_model(path, *, device: torch.device | str = "cpu") -> LoadedModel:
-    """Read a file written by ``save_model`` (``torch.load(weights_only=True)``) onto ``device``.
+def _first_line(exc: BaseException, limit: int = 200) -> str:
+    """The telling line of an exception's message, shortened (torch's run to paragraphs)."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    telling = [line for line in lines if "WeightsUnpickler error" in line]
+    text = (telling or lines or [""])[0]
+    text = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
-    Raises ``ValueError`` for a file that is not a model file, of an unknown format version or
-    of an unknown model kind.
-    """
-    path = Path(path)
-    content = torch.load(path, weights_only=True, map_location=device)
+
+def _non_finite(state_dict: Mapping[str, torch.Tensor]) -> list[str]:
+    """Names of the floating tensors of ``state_dict`` with a NaN or infinite value."""
+    return [
+        name
+        for name, value in state_dict.items()
+        if value.is_floating_point() and not bool(torch.isfinite(value).all())
+    ]
+
+
+# Keys of a model file and the types of their values (``scaling`` is informative only).
+_CONTENT_TYPES: dict[str, tuple[type, ...]] = {
+    "hparams": (dict,),
+    "state_dict": (dict,),
+    "input_names": (list,),
+    "target": (str, type(None)),
+    "units": (dict,),
+    "envelope": (dict,),
+    "metrics": (dict,),
+    "config": (dict,),
+    "metadata": (dict,),
+}
+
+
+def _read_content(path: Path) -> dict:
+    """The checked dict of a model file; ``ValueError`` naming ``path`` for anything else."""
+    try:
+        # On the CPU: a failure here is then the file's, never the device's.
+        content = torch.load(path, weights_only=True, map_location="cpu")
+    except pickle.UnpicklingError as exc:
+        raise ValueError(
+            f"{path}: not a neurofuzzy model file: torch.load(weights_only=True) refuses it "
+            f"({_first_line(exc)})"
+        ) from exc
+    except Exception as exc:  # torch raises RuntimeError, OSError, EOFError, IndexError, ...
+        raise ValueError(
+            f"{path}: not a readable model file, truncated or corrupt ({_first_line(exc)}); "
+            "write it again with save_model"
+        ) from exc
     if not isinstance(content, dict) or content.get("format") != FORMAT:
         raise ValueError(f"{path}: not a neurofuzzy model file (no format {FORMAT!r})")
     version = content.get("format_version")
@@ -239,17 +320,100 @@ def load_model(path, *, device: torch.device | str = "cpu") -> LoadedModel:
             f"{path}: model file format version {version!r} is not supported; this library "
             f"reads versions {list(_READABLE_VERSIONS)}"
         )
+    if "digest" in content and content["digest"] != _digest(content):
+        raise ValueError(
+            f"{path}: the model file is corrupt: its content does not match the digest written "
+            "with it; write it again with save_model"
+        )
     kind = content.get("kind")
     if kind not in MODEL_KINDS:
         raise ValueError(f"{path}: unknown model kind {kind!r}; must be one of {list(MODEL_KINDS)}")
-    module = MODEL_KINDS[kind](**content["hparams"])
-    module.load_state_dict(content["state_dict"])
-    module.to(device).eval()
+    missing = [key for key in _CONTENT_TYPES if key not in content]
+    if missing:
+        raise ValueError(f"{path}: model file lacks the key(s) {missing}; it is damaged or not ours")
+    for key, types in _CONTENT_TYPES.items():
+        if not isinstance(content[key], types):
+            expected = " or ".join("None" if t is type(None) else t.__name__ for t in types)
+            raise ValueError(
+                f"{path}: model file key {key!r} holds a {type(content[key]).__name__}, "
+                f"expected {expected}"
+            )
+    not_tensors = [k for k, v in content["state_dict"].items() if not isinstance(v, torch.Tensor)]
+    if not_tensors:
+        raise ValueError(f"{path}: state_dict entries {not_tensors} are not tensors")
+    bad = _non_finite(content["state_dict"])
+    if bad:
+        raise ValueError(
+            f"{path}: the model's tensors {bad} hold NaN or infinite values (a diverged fit); "
+            "the file cannot give predictions"
+        )
+    names = content["input_names"]
+    if not all(isinstance(name, str) for name in names):
+        raise ValueError(f"{path}: input_names must be strings, got {names!r}")
+    envelope = content["envelope"]
+    if sorted(envelope) != sorted(names):
+        raise ValueError(
+            f"{path}: envelope names {sorted(envelope)}, expected the inputs {names}"
+        )
+    for name, bounds in envelope.items():
+        if (
+            not isinstance(bounds, (list, tuple))
+            or len(bounds) != 2
+            or not all(isinstance(b, (int, float)) and math.isfinite(b) for b in bounds)
+            or not bounds[0] <= bounds[1]
+        ):
+            raise ValueError(f"{path}: envelope[{name!r}] must be finite [min, max], got {bounds!r}")
+    return content
+
+
+def _rebuild(path: Path, content: dict) -> nn.Module:
+    """The module of a checked file's ``kind``, ``hparams`` and ``state_dict`` (on the CPU)."""
+    cls = MODEL_KINDS[content["kind"]]
+    try:
+        module = cls(**content["hparams"])
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: hparams do not build a {cls.__name__}: {exc}") from exc
+    try:
+        module.load_state_dict(content["state_dict"])
+    except RuntimeError as exc:
+        details = "; ".join(line.strip() for line in str(exc).splitlines()[1:] if line.strip())
+        raise ValueError(
+            f"{path}: state_dict does not fit the {cls.__name__} of its hparams: "
+            f"{details or _first_line(exc)}"
+        ) from exc
+    if list(module.input_names) != content["input_names"]:
+        raise ValueError(
+            f"{path}: input_names {content['input_names']} differ from the model's "
+            f"{list(module.input_names)}"
+        )
+    return module
+
+
+def load_model(path, *, device: torch.device | str = "cpu") -> LoadedModel:
+    """Read a file written by ``save_model`` (``torch.load(weights_only=True)``) onto ``device``.
+
+    Raises:
+        FileNotFoundError: no file at ``path``.
+        ValueError: naming ``path``, for every file that is not a whole model file of this
+            library: truncated or corrupt bytes, a pickle with code (refused unread), another
+            torch file, an unknown format version or model kind, missing or mistyped keys,
+            ``hparams`` that build no model, a ``state_dict`` of other names or shapes, NaN or
+            infinite weights, input names or an envelope that do not match the model.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"model file {str(path)!r} does not exist")
+    if not path.is_file():
+        raise ValueError(f"{path}: is a folder, not a model file")
+    content = _read_content(path)
+    module = _rebuild(path, content).to(device).eval()
     metadata = dict(content["metadata"])
-    metadata.update(metrics=content["metrics"], config=content["config"], format_version=version)
+    metadata.update(
+        metrics=content["metrics"], config=content["config"], format_version=content["format_version"]
+    )
     return LoadedModel(
         module=module,
-        kind=kind,
+        kind=content["kind"],
         input_names=list(content["input_names"]),
         target=content["target"],
         units=dict(content["units"]),

@@ -125,7 +125,8 @@ def test_envelope_warning_names_input_and_distance(tmp_path):
 
 def test_unknown_version_kind_and_foreign_files(tmp_path):
     path = save_model(_ffnn(), tmp_path / "m.pt")
-    content = torch.load(path, weights_only=True)
+    # as another writer would make them, without the digest (a changed key fails the digest)
+    content = {k: v for k, v in torch.load(path, weights_only=True).items() if k != "digest"}
     torch.save({**content, "format_version": 99}, tmp_path / "v.pt")
     unsupported = r"format version 99 is not supported; .* reads versions \[1\]"
     with pytest.raises(ValueError, match=unsupported):
