@@ -110,3 +110,31 @@ def test_bad_input_names_the_channel(times, values, kwargs, message):
         resample(np.array(times), np.array(values), name="theta", **kwargs)
     with pytest.raises(ValueError, match="^theta"):
         resample(np.array(times), np.array(values), name="theta", **kwargs)
+
+
+def test_uniformity_is_judged_relative_to_the_time_magnitude():
+    from neurofuzzy.flight.resample import is_uniform, time_tolerance
+
+    # a 4-Hz grid from 980 s past 1000 s, written with 10 significant digits: the decimal lost at
+    # 1000 s makes one step 0.3 us short, more than 1e-6 of the step (the old absolute check)
+    t = 980.0 + 1.0 / 120.0 + 0.125 + np.arange(160) / 4.0
+    ten_digits = np.array([float(f"{x:.10g}") for x in t])
+    steps = np.diff(ten_digits)
+    assert np.ptp(steps) > 2.5e-7
+    assert is_uniform(t) and is_uniform(ten_digits)
+    assert time_tolerance(ten_digits, 0.25) == pytest.approx(1e-6 * 0.25 + 2e-9 * ten_digits.max() + 1e-12)
+    jitter = ten_digits.copy()
+    jitter[50] += 1e-4  # a real timing error of 0.1 ms
+    assert not is_uniform(jitter)
+    assert not is_uniform(t[:1]) and not is_uniform(t[::-1])
+
+
+def test_a_grid_point_on_the_first_sample_within_rounding_takes_its_value():
+    # samples from 999.75 s + 3e-8 s (a time read back with its decimal rounding): the grid
+    # point 999.75 lies 3e-8 s before the first sample
+    times = 999.75 + np.arange(10) * 0.25 + 3e-8
+    values = np.arange(10.0)
+    grid, out = resample(times, values, rate=4.0, start=999.75, stop=1002.0)
+    assert grid[0] == 999.75 and out[0] == 0.0  # not NaN
+    grid, out = resample(times, values, rate=4.0, start=999.5, stop=1002.0)
+    assert np.isnan(out[0]) and out[1] == 0.0  # a quarter step before: outside, no extrapolation

@@ -162,7 +162,7 @@ class Aircraft:
         if bad.any():
             raise ValueError(
                 f"aircraft {self.name} ({self.source}): {int(bad.sum())} flap value(s) outside the "
-                f"flap_table's range [{keys[0]:g}, {keys[-1]:g}], first {x[bad].flat[0]!r}"
+                f"flap_table's range [{keys[0]:g}, {keys[-1]:g}], first {float(x[bad].flat[0]):g}"
             )
         return np.interp(x, keys, angles)
 

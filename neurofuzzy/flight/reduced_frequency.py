@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from neurofuzzy.flight.resample import is_uniform
+
 __all__ = ["HarmonicFit", "local_frequency", "reduced_frequency"]
 
 
@@ -84,7 +86,7 @@ def local_frequency(t, x, fit: HarmonicFit | None = None):
     t, x = _check_series(t, x, "x")
     n = t.size
     dt = (t[-1] - t[0]) / (n - 1)
-    if not np.allclose(np.diff(t), dt, rtol=1e-6, atol=1e-9):
+    if not is_uniform(t):  # within the rounding of times of this magnitude
         raise ValueError("t must be a uniform time grid (resample first)")
     half = int(np.floor(fit.window / 2.0 / dt + 1e-9))
     offsets = np.arange(-half, half + 1)  # (M,) window samples relative to its centre

@@ -8,7 +8,8 @@ between samples, so it never overshoots a step the way a natural cubic spline do
 A gap (two consecutive valid samples farther apart than ``max_gap``, including a run of NaN
 samples) is not bridged: the grid points strictly inside it are NaN and a ``DataWarning`` names
 the gap's start and end. Grid points outside the span of the valid samples are NaN too (no
-extrapolation).
+extrapolation); one within :func:`time_tolerance` of the first or last sample takes its value (times
+read from a file carry the rounding of their decimal form).
 """
 
 from __future__ import annotations
@@ -117,8 +118,10 @@ def resample(
 
     grid = uniform_grid(t[0] if start is None else start, t[-1] if stop is None else stop, rate)
     out = np.full(grid.shape, np.nan)
-    inside = (grid >= tv[0]) & (grid <= tv[-1])
-    out[inside] = PchipInterpolator(tv, yv, extrapolate=False)(grid[inside])
+    # a grid point on the first or last sample within the rounding of the times counts as on it
+    tol = time_tolerance(tv, float(np.median(np.diff(t))))
+    inside = (grid >= tv[0] - tol) & (grid <= tv[-1] + tol)
+    out[inside] = PchipInterpolator(tv, yv, extrapolate=False)(np.clip(grid[inside], tv[0], tv[-1]))
 
     spacing = np.diff(tv)
     for i in np.flatnonzero(spacing > max_gap):
