@@ -14,7 +14,8 @@ reference:
   b: 58.5216           # m     (192 ft)
   cbar: 11.868912      # m     (38.94 ft)
 mass: 190521.2         # kg    (420,027 lb: 239,200 empty + 48,550 crew, cabin and cargo + 132,277 fuel)
-# Inertia tensor about the CG [kg m^2]. JSBSim's inertia/ixz-slugs_ft2 = -49,488 enters its tensor
+# Inertia tensor about the CG [kg m^2] (the model's: Izz exceeds Ixx + Iyy, which no real body
+# does, and Ixx > Iyy, unlike an airliner; the simulated flight has them). JSBSim's inertia/ixz-slugs_ft2 = -49,488 enters its tensor
 # as +J13, so the textbook product of inertia Ixz (J13 = -Ixz) is +49,488 slug ft^2.
 inertia:
   Ixx: 12212639.7      # 9,007,580.8 slug ft^2
