@@ -98,6 +98,27 @@ def test_defaults_fill_a_minimal_config():
         (_minimal(data={"inputs": ["a"], "target": "y", "train": "t", "val_fraction": 1.5}), [],
          ConfigError, r"^data\.val_fraction: expected a value in \(0, 1\)"),
         (_minimal(fit={"iterations": 0}), [], ConfigError, r"^fit\.iterations: expected a positive"),
+        # issue 12: values that used to fail late, or not at all
+        (_minimal(), ["fit.lr=.inf"], ConfigError, r"^fit\.lr: expected a finite number, got inf$"),
+        (_minimal(), ["fit.lr=.nan"], ConfigError, r"^fit\.lr: expected a finite number, got nan$"),
+        (_minimal(), ["fit.weight_decay=-.inf"], ConfigError, r"^fit\.weight_decay: expected a finite"),
+        (_minimal(), ["fit.weight_decay=-1"], ConfigError, r"^fit\.weight_decay: expected a number >= 0"),
+        (_minimal(), ["data.val_fraction=.nan"], ConfigError, r"^data\.val_fraction: expected a finite"),
+        (_minimal(model={"dropout": 1.5}), [], ConfigError,
+         r"^model\.dropout: expected a probability in \[0, 1\), got 1\.5$"),
+        (_minimal(seed=-1), [], ConfigError, r"^seed: expected an integer >= 0, got -1$"),
+        (_minimal(model={"activation": "tahn"}), [], ConfigError,
+         r"^model\.activation: expected one of \[.*'relu'.*'tanh'\], got 'tahn'$"),
+        (_minimal(model={"hidden": [8, 0]}), [], ConfigError, r"^model\.hidden\[1\]: expected a positive"),
+        (_minimal(model={"mf_counts": 0}), [], ConfigError, r"^model\.mf_counts: expected a positive"),
+        (_minimal(model={"mf_counts": {"a": 2, "b": 0}}), [], ConfigError, r"^model\.mf_counts\.b: expected"),
+        (_minimal(name="../escape"), [], ConfigError,
+         r"^name: expected one folder name \(no '/', '\\', '\.' or '\.\.'\), got '\.\./escape'; .*output\.runs_dir"),
+        (_minimal(name="/tmp/abs"), [], ConfigError, r"^name: expected one folder name"),
+        (_minimal(name="a/b"), [], ConfigError, r"^name: expected one folder name"),
+        (_minimal(name="a\\b"), [], ConfigError, r"^name: expected one folder name"),
+        (_minimal(name=".."), [], ConfigError, r"^name: expected one folder name"),
+        (_minimal(name=""), [], ConfigError, r"^name: expected one folder name"),
     ],
 )
 def test_config_errors_name_the_key(raw, overrides, error, message):
@@ -246,7 +267,10 @@ def test_cli_resume_from_the_run_folder(tmp_path, table, capsys):
     assert main(["--resume", str(run_dir), "--set", "fit.stop_after=null"]) == 0
     assert json.loads((run_dir / "metrics.json").read_text())["iterations"] == 30
     assert main(["--resume", str(tmp_path / "nowhere")]) == 2
-    assert "no checkpoint.pt" in capsys.readouterr().err
+    assert "nowhere': no such run folder" in capsys.readouterr().err
+    (tmp_path / "empty").mkdir()
+    assert main(["--resume", str(tmp_path / "empty")]) == 2
+    assert "no checkpoint.pt there" in capsys.readouterr().err
 
 
 def test_fixed_structure_flm_with_an_iterative_fit_logs_every_iteration(tmp_path, table):

@@ -6,8 +6,13 @@ Trains what the YAML config says and writes ``<output.runs_dir>/<name>/`` (see
 working directory. ``--resume RUN_DIR`` continues the interrupted iterative fit of that run
 from its ``checkpoint.pt``, with the run's own ``config.yaml``.
 
-Exit status: 0 done, 2 bad command line or config, 3 stopped at ``fit.stop_after``,
-130 interrupted by Ctrl-C (resume with ``--resume``).
+Every failure a user can fix is one line on stderr naming the key, column or file (``error:
+data.inputs[1]: table.csv: missing column(s) ['c']; ...``). The config and the data are checked
+and the run folder is created before any fitting; a run that fails after that leaves its folder
+marked ``FAILED`` (the error line in it), which ``--resume`` refuses.
+
+Exit status: 0 done, 2 bad command line, config, data, run folder or a diverged fit, 3 stopped at
+``fit.stop_after``, 130 interrupted by Ctrl-C (the message says which folder ``--resume`` takes).
 """
 
 from __future__ import annotations
@@ -15,8 +20,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from neurofuzzy.trainer.config import ConfigError
-from neurofuzzy.trainer.runner import run
+from neurofuzzy.commands._console import USER_ERRORS, printed_warnings
+from neurofuzzy.trainer.runner import RunAborted, run
 
 
 def _summary(result) -> str:
@@ -39,6 +44,12 @@ def _summary(result) -> str:
     return "\n".join(lines)
 
 
+def _error_line(exc: BaseException) -> str:
+    """``error: message`` on one line (KeyError's quotes removed)."""
+    message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+    return "error: " + " ".join(line.strip() for line in str(message).splitlines() if line.strip())
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0])
     parser.add_argument("config", nargs="?", help="YAML run config (omit with --resume)")
@@ -55,12 +66,24 @@ def main(argv: list[str] | None = None) -> int:
     if (args.config is None) == (args.resume is None):
         parser.error("give either CONFIG or --resume RUN_DIR")
     try:
-        result = run(args.config, overrides=args.overrides, resume=args.resume, progress=True)
-    except (ConfigError, FileNotFoundError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        with printed_warnings():
+            result = run(args.config, overrides=args.overrides, resume=args.resume, progress=True)
+    except USER_ERRORS as exc:
+        print(_error_line(exc), file=sys.stderr)
         return 2
+    except RunAborted as exc:
+        if exc.resumable:
+            print(f"interrupted; continue with: python -m train --resume {exc.run_dir}", file=sys.stderr)
+        else:
+            print(
+                f"interrupted before the first checkpoint; nothing to resume ({exc.run_dir} is "
+                "marked FAILED); start again with: python -m train "
+                + (args.config or f"{exc.run_dir / 'config.yaml'}"),
+                file=sys.stderr,
+            )
+        return 130
     except KeyboardInterrupt:
-        print("interrupted; continue with: python -m train --resume RUN_DIR", file=sys.stderr)
+        print("interrupted before the run folder was made; nothing to resume", file=sys.stderr)
         return 130
     if result.interrupted:
         print(

@@ -14,6 +14,7 @@ seen from the repository root.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, Union
@@ -21,7 +22,9 @@ from typing import Literal, Union
 import pandas as pd
 import torch
 
+from neurofuzzy._paths import check_run_name
 from neurofuzzy.config import ConfigError, ConfigTypeError, apply_overrides, from_mapping, parse_override, read_yaml
+from neurofuzzy.ffnn import ACTIVATIONS
 
 __all__ = [
     "ConfigError",
@@ -52,7 +55,8 @@ class ModelConfig:
     """Which model and its constructor options.
 
     ``mf_counts`` (FLM, used when ``structure.enabled`` is false): one count for every input,
-    or a mapping input name -> count. ``hidden``, ``activation``, ``dropout``: FFNN.
+    or a mapping input name -> count, each at least 1. ``hidden`` (positive widths),
+    ``activation`` (a name of ``neurofuzzy.ffnn.ACTIVATIONS``), ``dropout`` (in [0, 1)): FFNN.
     ``dtype``: of the model's parameters; ``None`` takes the model's default (float64 for the
     FLM, float32 for the FFNN).
     """
@@ -138,8 +142,10 @@ class OutputConfig:
 
 @dataclass
 class RunConfig:
-    """A whole run: ``name`` names the folder ``<output.runs_dir>/<name>``; ``device`` where the
-    data and the model live and the fit runs (``"cpu"``, ``"cuda"``, ``"cuda:1"``, ...)."""
+    """A whole run: ``name`` names the folder ``<output.runs_dir>/<name>`` (one folder name: no
+    path separator, ``.`` or ``..``); ``seed`` (>= 0) seeds torch, the split and the mini-batches;
+    ``device`` where the data and the model live and the fit runs (``"cpu"``, ``"cuda"``,
+    ``"cuda:1"``, ...)."""
 
     data: DataConfig
     name: str = "run"
@@ -156,8 +162,48 @@ class RunConfig:
         return self.fit.method or METHODS_BY_KIND[self.model.kind][0]
 
 
+def _non_finite_floats(value, where: str):
+    """``(key path, value)`` of every NaN or infinite float of a config dataclass."""
+    for f in dataclasses.fields(value):
+        item, path = getattr(value, f.name), f"{where}.{f.name}" if where else f.name
+        if dataclasses.is_dataclass(item):
+            yield from _non_finite_floats(item, path)
+        elif isinstance(item, float) and not math.isfinite(item):
+            yield path, item
+
+
+def _check_model(model: ModelConfig) -> None:
+    """The model options' ranges, named by key path (the constructors would not name them)."""
+    if model.activation not in ACTIVATIONS:
+        raise ConfigError(
+            f"model.activation: expected one of {sorted(ACTIVATIONS)!r}, got {model.activation!r}"
+        )
+    if not 0.0 <= model.dropout < 1.0:
+        raise ConfigError(f"model.dropout: expected a probability in [0, 1), got {model.dropout!r}")
+    for i, width in enumerate(model.hidden):
+        if width < 1:
+            raise ConfigError(f"model.hidden[{i}]: expected a positive layer width, got {width!r}")
+    counts = model.mf_counts if isinstance(model.mf_counts, dict) else {"": model.mf_counts}
+    for name, count in counts.items():
+        if count < 1:
+            key = f"model.mf_counts.{name}" if name else "model.mf_counts"
+            raise ConfigError(f"{key}: expected a positive number of membership functions, got {count!r}")
+
+
 def _check(config: RunConfig) -> RunConfig:
     """Cross-field rules the types alone do not express."""
+    for key, value in _non_finite_floats(config, ""):
+        raise ConfigError(f"{key}: expected a finite number, got {value!r}")
+    try:
+        check_run_name(config.name)
+    except ValueError as exc:
+        raise ConfigError(
+            f"name: expected one folder name (no '/', '\\', '.' or '..'), got {config.name!r}; "
+            "the run folder is <output.runs_dir>/<name>: set output.runs_dir to put it elsewhere"
+        ) from exc
+    if config.seed < 0:
+        raise ConfigError(f"seed: expected an integer >= 0, got {config.seed!r}")
+    _check_model(config.model)
     methods = METHODS_BY_KIND[config.model.kind]
     if config.fit_method not in methods:
         raise ConfigError(
@@ -199,6 +245,11 @@ def _check(config: RunConfig) -> RunConfig:
         raise ConfigError(f"device: expected 'cpu', 'cuda' or 'cuda:N', got {config.device!r}")
     if config.fit.lr is not None and config.fit.lr <= 0.0:
         raise ConfigError(f"fit.lr: expected a positive float, got {config.fit.lr!r}")
+    for key in ("fit.weight_decay", "fit.ridge", "structure.ridge"):
+        section, name = key.split(".")
+        value = getattr(getattr(config, section), name)
+        if value < 0.0:
+            raise ConfigError(f"{key}: expected a number >= 0, got {value!r}")
     return config
 
 

@@ -9,9 +9,21 @@ when that folder exists):
 - ``model.pt``: the model via ``neurofuzzy.save_model``, with the resolved config and the
   metrics in its metadata;
 - ``checkpoint.pt``: the state of an iterative fit every ``fit.checkpoint_every`` iterations;
-- TensorBoard events (``neurofuzzy.trainer.tensorboard``) and ``prediction.png``.
+- TensorBoard events (``neurofuzzy.trainer.tensorboard``) and ``prediction.png``;
+- ``FAILED``: only after a failure, one line with the error; the folder keeps what was written
+  before it (``config.yaml``, the events, checkpoints) and cannot be resumed. A failed
+  ``--resume`` marks nothing: the folder is left as it was (its ``config.yaml`` restored), so a
+  resume with a wrong ``--set`` can be retried.
+
+Errors come before the folder where they can: the config is checked (``load_config``) and the
+training and test tables are read (:func:`build_dataset`) first, each error a ``ConfigError``
+naming the key (``data.inputs[1]: ...``, ``data.target: ...``); then the folder is created and
+``config.yaml`` written, so a runs folder that cannot be written fails before any fitting
+(``output.runs_dir: ...``). A fit that diverges (``neurofuzzy.training.FitDivergedError``) or
+leaves non-finite parameters is a ``ConfigError`` naming ``fit.lr``, and no model is saved.
 
 ``run(..., resume=RUN_DIR)`` continues an interrupted iterative fit from ``checkpoint.pt``.
+Ctrl-C raises :class:`RunAborted`, which says whether the folder can be resumed.
 """
 
 from __future__ import annotations
@@ -30,19 +42,33 @@ from tqdm.auto import tqdm
 
 import neurofuzzy as nf
 from neurofuzzy._paths import new_run_dir
+from neurofuzzy.config import ConfigTypeError
+from neurofuzzy.dataset import ColumnError
 from neurofuzzy.export import save_model
 from neurofuzzy.structure import StructureResult, StructureSearch
 from neurofuzzy.trainer.config import ConfigError, RunConfig, config_to_dict, load_config
 from neurofuzzy.trainer.tensorboard import RunLogger, flatten_hparams, prediction_figure
+from neurofuzzy.training import FitDivergedError
 
-__all__ = ["run", "RunResult", "RunInterrupted"]
+__all__ = ["run", "RunResult", "RunInterrupted", "RunAborted", "build_dataset"]
 
 CHECKPOINT = "checkpoint.pt"
+FAILED = "FAILED"
 ITERATIVE = ("adam", "lbfgs", "lm")
 
 
 class RunInterrupted(Exception):
     """Raised inside the fit's callback when ``fit.stop_after`` iterations are done."""
+
+
+class RunAborted(KeyboardInterrupt):
+    """Ctrl-C during :func:`run`. ``run_dir``: the run folder; ``resumable``: it holds a
+    checkpoint to continue from (``run(..., resume=run_dir)``); otherwise it was marked
+    ``FAILED`` (interrupted before the first checkpoint) and the run must start again."""
+
+    def __init__(self, run_dir: Path, resumable: bool):
+        super().__init__(f"run {run_dir} interrupted" + ("" if resumable else " before a checkpoint"))
+        self.run_dir, self.resumable = run_dir, resumable
 
 
 @dataclass
@@ -69,36 +95,119 @@ def run(config=None, *, overrides: list[str] | None = None, resume=None, progres
         overrides: ``KEY.SUB=VALUE`` strings, as ``--set`` on the command line.
         resume: a run folder whose iterative fit was interrupted; continues from its checkpoint.
         progress: show a tqdm progress bar with ETA for iterative fits (the CLI sets it).
+
+    Raises:
+        ConfigError: naming the key, for the config, the data, the runs folder and a diverged
+            fit (see the module docstring); ``FileNotFoundError`` for a missing data file.
+        RunAborted: Ctrl-C (a ``KeyboardInterrupt``).
     """
     if resume is not None:
         run_dir = Path(resume)
-        if (run_dir / "metrics.json").exists():
-            raise ConfigError(f"--resume {str(run_dir)!r}: the run has finished (metrics.json exists)")
-        checkpoint = run_dir / CHECKPOINT
-        if not checkpoint.is_file():
-            raise ConfigError(
-                f"--resume {str(run_dir)!r}: no {CHECKPOINT} there; only an interrupted "
-                "iterative fit with fit.checkpoint_every set can be resumed"
-            )
-        cfg = load_config(config if config is not None else run_dir / "config.yaml", overrides)
-        for key in ("train", "test"):
-            value = getattr(cfg.data, key)
-            if isinstance(value, str) and value.startswith("<DataFrame"):
-                raise ConfigError(
-                    f"data.{key}: the run {str(run_dir)!r} was given a DataFrame ({value}); "
-                    "resume it from Python with the same config: run(config, resume=run_dir)"
-                )
-        state = torch.load(checkpoint, weights_only=True)
+        cfg, state = _resumable(run_dir, config, overrides)
     else:
-        cfg = load_config(config, overrides)
-        run_dir = new_run_dir(Path(cfg.output.runs_dir), cfg.name)
-        state = None
-    (run_dir / "config.yaml").write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
+        cfg, state = load_config(config, overrides), None
 
     torch.manual_seed(cfg.seed)
-    dataset = build_dataset(cfg, cfg.data.train)
-    test = None if cfg.data.test is None else build_dataset(cfg, cfg.data.test, split=None)
+    dataset = build_dataset(cfg, cfg.data.train, key="data.train")
+    test = None if cfg.data.test is None else build_dataset(cfg, cfg.data.test, split=None, key="data.test")
+    run_dir = _claim_run_dir(cfg) if resume is None else run_dir
+    written = run_dir / "config.yaml"
+    previous = written.read_text() if resume is not None and written.is_file() else None
+    try:
+        written.write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
+    except OSError as exc:
+        raise ConfigError(f"output.runs_dir: cannot write {written} ({exc})") from exc
+    try:
+        return _run_in(run_dir, cfg, dataset, test, state, progress)
+    except KeyboardInterrupt as exc:
+        resumable = (run_dir / CHECKPOINT).is_file()
+        if not resumable:
+            _mark_failed(run_dir, "interrupted (Ctrl-C) before the first checkpoint; nothing to resume")
+        raise RunAborted(run_dir, resumable) from exc
+    except Exception as exc:
+        if resume is None:
+            _mark_failed(run_dir, _one_line(exc))
+        elif previous is not None:
+            written.write_text(previous)  # a failed resume leaves the folder as it found it
+        raise
 
+
+def _one_line(exc: BaseException) -> str:
+    """``Type: message`` on one line."""
+    return f"{type(exc).__name__}: " + " ".join(line.strip() for line in str(exc).splitlines())
+
+
+def _mark_failed(run_dir: Path, line: str) -> None:
+    """Write ``FAILED`` with ``line`` into the run folder (where it can still be written)."""
+    try:
+        (run_dir / FAILED).write_text(line + "\n")
+    except OSError:
+        pass
+
+
+def _claim_run_dir(cfg: RunConfig) -> Path:
+    """A new run folder ``<output.runs_dir>/<name>[-N]``; ``ConfigError`` naming
+    ``output.runs_dir`` where it cannot be created."""
+    runs_dir = Path(cfg.output.runs_dir)
+    try:
+        return new_run_dir(runs_dir, cfg.name)
+    except OSError as exc:
+        raise ConfigError(
+            f"output.runs_dir: cannot create the run folder {str(runs_dir / cfg.name)!r} "
+            f"({exc.strerror or exc}); choose a folder that can be written"
+        ) from exc
+
+
+def _resumable(run_dir: Path, config, overrides) -> tuple[RunConfig, dict]:
+    """The config and checkpoint state of an interrupted run folder, or a ``ConfigError`` that
+    says why it cannot be resumed and what to do instead."""
+    where = f"--resume {str(run_dir)!r}"
+    new_run = f"start a new run with: python -m train {run_dir / 'config.yaml'}"
+    if not run_dir.is_dir():
+        raise ConfigError(f"{where}: no such run folder")
+    if (run_dir / FAILED).is_file():
+        reason = (run_dir / FAILED).read_text().strip()
+        raise ConfigError(
+            f"{where}: the run failed ({reason}); fix the cause and {new_run}, or delete "
+            f"{FAILED} to resume it anyway"
+        )
+    if (run_dir / "metrics.json").exists():
+        raise ConfigError(
+            f"{where}: the run has finished (metrics.json and model.pt are written); nothing to "
+            f"resume: {new_run} (it gets a new folder)"
+        )
+    checkpoint = run_dir / CHECKPOINT
+    if not checkpoint.is_file():
+        raise ConfigError(
+            f"{where}: no {CHECKPOINT} there; only an interrupted "
+            "iterative fit with fit.checkpoint_every set can be resumed"
+        )
+    cfg = load_config(config if config is not None else run_dir / "config.yaml", overrides)
+    for key in ("train", "test"):
+        value = getattr(cfg.data, key)
+        if isinstance(value, str) and value.startswith("<DataFrame"):
+            raise ConfigError(
+                f"data.{key}: the run {str(run_dir)!r} was given a DataFrame ({value}); "
+                "resume it from Python with the same config: run(config, resume=run_dir)"
+            )
+    try:
+        state = torch.load(checkpoint, weights_only=True)
+    except Exception as exc:  # torch raises RuntimeError, OSError, EOFError, UnpicklingError, ...
+        raise ConfigError(
+            f"{where}: {checkpoint} is not readable, truncated or corrupt ({_one_line(exc)}); {new_run}"
+        ) from exc
+    if not isinstance(state, dict) or "iteration" not in state or "model" not in state:
+        raise ConfigError(f"{where}: {checkpoint} is not a checkpoint of an iterative fit; {new_run}")
+    if state.get("method") != cfg.fit_method:
+        raise ConfigError(
+            f"fit.method: the checkpoint of {str(run_dir)!r} is of method {state.get('method')!r}, "
+            f"the config asks for {cfg.fit_method!r}; resume with the run's own method"
+        )
+    return cfg, state
+
+
+def _run_in(run_dir: Path, cfg: RunConfig, dataset, test, state, progress: bool) -> RunResult:
+    """Train and write the run folder's files (the part of :func:`run` after the folder exists)."""
     logger = None
     if cfg.output.tensorboard:
         purge = None if state is None else int(state["iteration"]) + 1
@@ -108,8 +217,8 @@ def run(config=None, *, overrides: list[str] | None = None, resume=None, progres
             model, structure, fit = _train(cfg, dataset, run_dir, logger, state, progress)
         except RunInterrupted:
             return RunResult(run_dir, cfg, model=None, interrupted=True)
+        _check_fitted(cfg, model)
         metrics = _metrics(model, dataset, test, structure, fit)
-        (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         save_model(
             model,
             run_dir / "model.pt",
@@ -126,6 +235,8 @@ def run(config=None, *, overrides: list[str] | None = None, resume=None, progres
                 "metrics": metrics,
             },
         )
+        # Last of the model's files: its presence says the run has finished.
+        (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         if cfg.output.figure or logger is not None:
             rows, (x_fig, y_fig) = _figure_rows(dataset, test)
             fig = prediction_figure(
@@ -142,29 +253,79 @@ def run(config=None, *, overrides: list[str] | None = None, resume=None, progres
     return RunResult(run_dir, cfg, model, metrics, structure, fit)
 
 
+def _lr_words(cfg: RunConfig, lr: float) -> str:
+    return f"fit.lr = {lr:g}" + (" (the method's default)" if cfg.fit.lr is None else "")
+
+
+def _check_fitted(cfg: RunConfig, model: nn.Module) -> None:
+    """``ConfigError`` naming ``fit.lr`` for a fitted model with NaN or infinite parameters
+    (``fit_hybrid`` and least squares have no divergence check of their own)."""
+    bad = [name for name, p in model.named_parameters() if not bool(torch.isfinite(p).all())]
+    if not bad:
+        return
+    method = cfg.fit_method
+    if method == "lstsq":
+        raise ConfigError(
+            f"fit.ridge: the least-squares fit left non-finite parameters {bad} (an ill-conditioned "
+            "solve: a larger fit.ridge or fewer membership functions); no model was saved"
+        )
+    lr = "the method's default fit.lr" if cfg.fit.lr is None else f"fit.lr = {cfg.fit.lr:g}"
+    raise ConfigError(
+        f"fit.lr: the {method} fit left NaN or infinite parameters {bad} with {lr}; set a "
+        "smaller fit.lr; no model was saved"
+    )
+
+
 _CONFIG_SPLIT = object()
 
 
-def build_dataset(cfg: RunConfig, table, *, split=_CONFIG_SPLIT):
+def build_dataset(cfg: RunConfig, table, *, split=_CONFIG_SPLIT, key: str | None = None):
     """The ``FlightDataset`` a run of ``cfg`` fits on: ``table`` (a path or a DataFrame) with the
     config's inputs, target, rows, block split (``split`` overrides it; ``None``: all rows, as for
     a test table), seed and device. Shared by the runner and by callers that refit a run's model
-    (ensembles), so both see the same training rows."""
+    (ensembles), so both see the same training rows.
+
+    Errors name the config key: a ``ConfigError`` (``ConfigTypeError`` for a non-boolean rows
+    column) starting with the key of the column at fault (``data.inputs[1]``, ``data.target``,
+    ``data.rows``, ``data.time_column``) or else the table's key ``key`` (default
+    ``"data.train"``, or ``"data.test"`` where ``table`` is the config's test table); a
+    ``FileNotFoundError`` for a missing file, with the key too.
+    """
     data = cfg.data
     split = data.split if split is _CONFIG_SPLIT else split
-    return nf.FlightDataset(
-        table,
-        data.inputs,
-        data.target,
-        columns=data.columns,
-        split=split,
-        val_fraction=data.val_fraction,
-        n_blocks=data.n_blocks,
-        seed=cfg.seed,
-        time_column=data.time_column,
-        rows=data.rows,
-        device=cfg.device,
-    )
+    if key is None:
+        key = "data.test" if table is data.test and table is not data.train else "data.train"
+    try:
+        return nf.FlightDataset(
+            table,
+            data.inputs,
+            data.target,
+            columns=data.columns,
+            split=split,
+            val_fraction=data.val_fraction,
+            n_blocks=data.n_blocks,
+            seed=cfg.seed,
+            time_column=data.time_column,
+            rows=data.rows,
+            device=cfg.device,
+        )
+    except FileNotFoundError as exc:
+        raise FileNotFoundError(f"{key}: {exc}") from exc
+    except (ValueError, TypeError) as exc:
+        where = _column_key(data, exc.column, key) if isinstance(exc, ColumnError) else key
+        error = ConfigTypeError if isinstance(exc, TypeError) else ConfigError
+        raise error(f"{where}: {exc}") from exc
+
+
+def _column_key(data, column: str, table_key: str) -> str:
+    """The config key that names ``column``: ``data.inputs[i]``, ``data.target``, ``data.rows``,
+    ``data.time_column``; ``table_key`` for a column the config does not name."""
+    if column in data.inputs:
+        return f"data.inputs[{data.inputs.index(column)}]"
+    for key in ("target", "rows", "time_column"):
+        if getattr(data, key) == column:
+            return f"data.{key}"
+    return table_key
 
 
 def _train(cfg: RunConfig, dataset, run_dir: Path, logger, state, progress: bool):
@@ -225,7 +386,8 @@ def _train(cfg: RunConfig, dataset, run_dir: Path, logger, state, progress: bool
 
 
 def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, state, progress: bool):
-    """``fit_iterative`` (or ``fit_hybrid``) with TensorBoard logging, checkpoints and resume."""
+    """``fit_iterative`` (or ``fit_hybrid``) with TensorBoard logging, checkpoints and resume; a
+    diverged fit is a ``ConfigError`` naming ``fit.lr``."""
     f = cfg.fit
     dtype = next(model.parameters()).dtype
     cross_validated = cfg.model.kind == "flm" and cfg.structure.enabled and cfg.structure.score == "cv"
@@ -246,6 +408,14 @@ def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, stat
         torch.save(state, partial)
         os.replace(partial, run_dir / CHECKPOINT)
 
+    if state is not None:
+        expected = {k: tuple(v.shape) for k, v in model.state_dict().items()}
+        saved = {k: tuple(v.shape) for k, v in state["model"].items()}
+        if saved != expected:
+            raise ConfigError(
+                f"--resume {str(run_dir)!r}: the checkpoint's weights {saved} do not fit the model "
+                f"the config builds {expected}; resume with the run's own model settings"
+            )
     start = 0 if state is None else int(state["iteration"])
     bar = tqdm(total=f.iterations, initial=start, desc=cfg.name, unit="it", disable=not progress)
     try:
@@ -286,6 +456,12 @@ def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, stat
             resume=state,
             progress=bar,
         )
+    except FitDivergedError as exc:
+        raise ConfigError(
+            f"fit.lr: the {exc.method} fit diverged at iteration {exc.iteration} ({exc.reason}) "
+            f"with {_lr_words(cfg, exc.lr)}; set a smaller one, e.g. --set "
+            f"fit.lr={exc.suggested_lr:g}; no model was saved"
+        ) from exc
     finally:
         bar.close()
 
