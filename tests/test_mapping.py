@@ -278,6 +278,17 @@ def test_a330_record_with_the_737_config_is_an_error():
     assert check_aircraft_type(rec, "787-8") is None  # nothing to check
 
 
+def test_a_simulated_record_carries_its_aircraft_type_and_field(truth, tmp_path):
+    simulated = truth.copy()
+    simulated.attrs.update(aircraft_type="737", field_elevation=30.0)  # as simulate() sets them
+    path = write_fdr(record(simulated), tmp_path / "sim.csv")
+    rec = _quiet(read_fdr, path, aircraft="737")
+    assert rec.meta["aircraft_type"] == "737" and rec.meta["field_elevation"] == 30.0
+    assert rec.meta["provenance"]["aircraft_type"] == "file" and rec.meta["aircraft_check"] == "match"
+    with pytest.raises(ValueError, match="of aircraft type '737' .* is of type '787-8'"):
+        read_fdr(path, aircraft="787-8")
+
+
 # ---------------------------------------------------------------------------------------------
 # issue 12: truncated and malformed files, times past 1000 s
 # ---------------------------------------------------------------------------------------------

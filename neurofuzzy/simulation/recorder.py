@@ -123,6 +123,7 @@ _DEFAULTS: dict[str, ChannelRecording] = {
 }
 DRIFT_MIN_GROUND_SPEED = 5.0 * KNOT  # m/s (5 kt): below it the drift angle is not computed
 _WRAP_360 = ("psi", "wind_from")  # recorded in [0, 360) deg
+_CARRIED = ("scenario", "runway_heading", "touchdown_time", "field_elevation", "aircraft_type")  # truth.attrs -> meta
 _DISCRETE = ("wow",)
 
 # Truth-table columns (docs/interfaces.md "Truth table") the recorder reads.
@@ -315,7 +316,8 @@ def record(
 
     Args:
         truth: truth table (``docs/interfaces.md``), columns :data:`TRUTH_COLUMNS` at least, SI;
-            ``truth.attrs`` ``scenario``, ``runway_heading``, ``touchdown_time`` are carried over.
+            ``truth.attrs`` ``scenario``, ``runway_heading``, ``touchdown_time``, ``field_elevation``,
+            ``aircraft_type`` are carried over (``read_fdr`` reads the last four as the file's facts).
         config: :class:`RecorderConfig`, a dict for :meth:`RecorderConfig.from_dict`, or ``None``
             (defaults).
         seed: noise seed; ``None`` uses ``config.seed``. The same seed gives the same table.
@@ -355,7 +357,7 @@ def record(
         table[cm.columns[0]] = column
 
     frame = pd.DataFrame(table)
-    carried = {k: truth.attrs[k] for k in ("scenario", "runway_heading", "touchdown_time") if k in truth.attrs}
+    carried = {k: truth.attrs[k] for k in _CARRIED if k in truth.attrs}
     frame.attrs.update(
         format="neurofuzzy",
         **{k: (float(v) if isinstance(v, (int, float, np.number)) else str(v)) for k, v in carried.items()},

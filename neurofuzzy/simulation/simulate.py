@@ -405,7 +405,10 @@ def fly(scenario: Scenario | str | Path | dict) -> pd.DataFrame:
         seed=scenario.seed,
         aircraft=str(scenario.aircraft_path),
         phases=dict(pilot.phase_times),
+        field_elevation=scenario.runway.elevation_ft * FOOT,
     )
+    if aircraft.type is not None:
+        truth.attrs["aircraft_type"] = aircraft.type
     truth.attrs["derivatives"] = sample_derivatives(truth, scenario, aircraft)
     return truth
 
