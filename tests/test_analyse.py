@@ -122,7 +122,9 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     assert sorted(zip(table3["coefficient"], table3["model"])) == sorted(
         (c, m) for c in ("Cx", "CN", "Cm", "Cy", "Cl", "Cn") for m in ("FLM", "FFNN"))
     diagnostics = json.loads((out / "diagnostics.json").read_text())
-    assert set(diagnostics) >= {"seconds", "record", "compat", "coefficients", "models", "windshear"}
+    assert set(diagnostics) >= {"seconds", "warnings", "record", "compat", "coefficients", "models", "windshear"}
+    # the short final's analyses extrapolate beyond the flown envelope, and say so
+    assert any(w.startswith("EnvelopeWarning: ") for w in diagnostics["warnings"]["analysis"])
     assert set(diagnostics["seconds"]) == {"read", "compat", "coefficients", "models", "windshear", "analysis",
                                            "report"}
     # what used to be lost in DataFrame.attrs: the filter's options, NIS, updates, observability

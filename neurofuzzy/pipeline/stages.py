@@ -32,6 +32,7 @@ import inspect
 import json
 import math
 import time
+import warnings
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -457,18 +458,28 @@ def analyse(
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / FILES["config"]).write_text(yaml.safe_dump(config_to_dict(config), sort_keys=False))
     seconds: dict[str, float] = {}
+    stage_warnings: dict[str, list[str]] = {}
     diagnostics: dict[str, object] = {}
 
     @contextlib.contextmanager
     def stage(name: str, what: str):
         started = time.perf_counter()
         with observer.stage(name, what) as outcome:
-            yield outcome
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                yield outcome
+            # each distinct warning once into the diagnostics, then on to the caller's handlers
+            distinct = {(w.category, str(w.message)): w for w in caught}
+            if distinct:
+                stage_warnings[name] = [f"{category.__name__}: {message}" for category, message in distinct]
+            for w in distinct.values():
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         seconds[name] = time.perf_counter() - started
 
     def write_diagnostics():
         (run_dir / FILES["diagnostics"]).write_text(
-            json.dumps({"seconds": seconds, **diagnostics}, indent=2, default=str) + "\n")
+            json.dumps({"seconds": seconds, "warnings": stage_warnings, **diagnostics}, indent=2, default=str)
+            + "\n")
 
     with stage("read", "reading the FDR file through its mapping") as outcome:
         record = read_stage(fdr, config.record)
