@@ -1,4 +1,4 @@
-"""Warning categories of the project.
+"""Warning categories of the project, and the error of a diverging filter.
 
 Hard problems (bad input) raise ``ValueError``/``TypeError`` at the boundary where the data
 enter. Soft problems warn with one of these categories, so a caller can filter or escalate them
@@ -12,6 +12,7 @@ __all__ = [
     "EnvelopeWarning",
     "FilterWarning",
     "ObservabilityWarning",
+    "FilterDivergenceError",
 ]
 
 
@@ -37,3 +38,10 @@ class FilterWarning(NeurofuzzyWarning):
 
 class ObservabilityWarning(NeurofuzzyWarning):
     """A state (e.g. sideslip against crosswind) is not separable from the data of a record."""
+
+
+class FilterDivergenceError(ValueError):
+    """The Kalman filter or smoother of the compatibility check diverged (non-finite state or
+    covariance, a singular predicted covariance): the message names what diverged, where and
+    the channel updated last. A ``ValueError``: the data (or the noise options) do not fit the
+    model, as for other bad input."""

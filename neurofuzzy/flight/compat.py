@@ -117,13 +117,13 @@ import numpy as np
 import pandas as pd
 from scipy.ndimage import uniform_filter1d
 
-from neurofuzzy.errors import DataWarning, FilterWarning, ObservabilityWarning
+from neurofuzzy.errors import DataWarning, FilterDivergenceError, FilterWarning, ObservabilityWarning
 from neurofuzzy.flight import kinematics as km
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import G0, density, isa_pressure, isa_temperature, speed_of_sound
 from neurofuzzy.flight.frames import runway_components, wind_from_direction
 from neurofuzzy.flight.resample import resample, uniform_grid
-from neurofuzzy.flight.smoother import rts_smoother
+from neurofuzzy.flight.smoother import ForwardHistory, ForwardSegment, filtered_pass, rts_smooth
 from neurofuzzy.flight.trajectory import gps_positions, trajectory_vs_gps
 from neurofuzzy.flight.units import KNOT
 
@@ -148,6 +148,13 @@ MOMENT_AXES = {"roll": ("moment_l", km.L0, 6), "pitch": ("moment_m", km.M0, 4), 
 # Random-walk density of each angular acceleration [rad/s^2/sqrt(s)] without / with its moment
 # relation (CompatOptions.q_angular_acceleration).
 _Q_ANGULAR_ACCELERATION = {"roll": (0.05, 0.1), "pitch": (0.03, 0.02), "yaw": (0.05, 0.1)}
+
+# States whose smoothed covariance block is kept at the output rows: the derived outputs' gradients
+# (air data, wind: _derived) are zero elsewhere, and b_alpha for its correlation with W_D.
+_COVARIANCE_BLOCK = [km.U, km.V, km.W, km.PHI, km.THE, km.PSI, km.WN, km.WE, km.WD, km.BAL]
+
+# Filter steps per stored segment of the forward pass (64 s of record, 48 MB with 44 states).
+_SEGMENT_STEPS = 1024
 
 # 1-sigma of a state held at its initial value (kept non-zero so the predicted covariance of the
 # smoother stays invertible).
@@ -248,6 +255,10 @@ class CompatOptions:
             scenario, about 1 suits a smooth wind), ``q_accel_bias`` [m/s^2/sqrt(s)],
             ``q_angle_bias`` [rad/sqrt(s)], ``q_side_force`` [1/sqrt(s)].
         std0_*: initial 1-sigma of the state groups (CY priors come from the aircraft).
+        history_mb: memory for the stored forward pass [MiB] (46 kB per filter step with the 44
+            states, 16 steps per second of record: 512 MiB hold about 12 minutes); the smoother
+            recomputes the segments beyond it from checkpoints, with the same result and a
+            second forward run over them (:mod:`neurofuzzy.flight.smoother`, "Memory").
     """
 
     multirate: bool = True
@@ -298,6 +309,7 @@ class CompatOptions:
     std0_accel_bias: float = 0.02 * G0
     std0_alpha_bias: float = 1.0 * _DEG
     std0_heading_bias: float = 3.0 * _DEG
+    history_mb: float = 512.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -754,13 +766,30 @@ def _step_process_noise(q: np.ndarray, in_gap: np.ndarray, on_ground: np.ndarray
 
 @dataclass
 class _FilterRun:
-    x_filt: np.ndarray  # (K, n)
-    P_filt: np.ndarray  # (K, n, n)
-    x_pred: np.ndarray  # (K, n)
-    P_pred: np.ndarray  # (K, n, n)
-    Phi: np.ndarray  # (K - 1, n, n)
+    history: ForwardHistory  # the stored forward pass (smoother.py, "Memory")
     nis: list  # per channel: list of (time, nis, accepted)
     outliers: list  # dicts: channel, t, value, predicted, sigma
+
+    # whole-pass arrays, for inspection (they hold the whole pass in memory)
+    @property
+    def x_filt(self) -> np.ndarray:  # (K, n)
+        return self.history.concatenated("x_filt")
+
+    @property
+    def P_filt(self) -> np.ndarray:  # (K, n, n)
+        return self.history.concatenated("P_filt")
+
+    @property
+    def x_pred(self) -> np.ndarray:  # (K, n)
+        return self.history.concatenated("x_pred")
+
+    @property
+    def P_pred(self) -> np.ndarray:  # (K, n, n)
+        return self.history.concatenated("P_pred")
+
+    @property
+    def Phi(self) -> np.ndarray:  # (K - 1, n, n)
+        return self.history.concatenated("into")[1:]
 
 
 def _gravity(record, opts: CompatOptions) -> float:
@@ -806,71 +835,117 @@ def _add_moment_increments(x0: np.ndarray, x1: np.ndarray, Phi: np.ndarray, inpu
 
 
 def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R, opts,
-             moment_inputs: dict) -> _FilterRun:
-    """Extended Kalman filter with sequential scalar updates (Gelb 1974, sec. 6.1)."""
+             moment_inputs: dict, *, segment_steps: int | None = None) -> _FilterRun:
+    """Extended Kalman filter with sequential scalar updates (Gelb 1974, sec. 6.1), stored by
+    segments of ``segment_steps`` within ``opts.history_mb`` (smoother.py, "Memory").
+
+    Raises:
+        FilterDivergenceError: non-finite state or covariance.
+    """
     n, K = x0.shape[0], len(steps)
-    x_filt, x_pred = np.empty((K, n)), np.empty((K, n))
-    P_filt, P_pred = np.empty((K, n, n)), np.empty((K, n, n))
-    Phis = np.empty((max(K - 1, 0), n, n))
+    segment_steps = _SEGMENT_STEPS if segment_steps is None else segment_steps
     ptr = np.searchsorted(step_of_event, np.arange(K + 1))
     names = events.names
     angle = [nm in km.ANGLE_MEASUREMENTS for nm in names]
     gate2 = opts.gate_sigma**2
-    consecutive = [0] * len(names)
     nis = [[] for _ in names]
     outliers = []
-    x, P = x0.copy(), P0.copy()
-    for k in range(K):
-        if k:
-            dt = steps[k] - steps[k - 1]
-            x_prev = x
-            x, Phi = km.transition(x, accel[k - 1], accel[k], dt, g)
-            if moment_inputs:
-                x = _add_moment_increments(x_prev, x, Phi, moment_inputs, k)
-            # P_k+1|k = Phi P Phi^T + Q dt   (rectangular rule for the discrete process noise)
-            P = Phi @ P @ Phi.T
-            P.flat[:: n + 1] += q_steps[k] * dt  # diagonal
-            Phis[k - 1] = Phi
-        x_pred[k], P_pred[k] = x, P
-        for j in range(ptr[k], ptr[k + 1]):
-            c = events.channel[j]
-            y, h = km.measurement(names[c], x, events.aux[j])
-            # innovation nu = z - h(x);  heading and drift innovations wrapped to (-pi, pi]
-            nu = events.value[j] - y
-            if angle[c]:
-                nu = math.remainder(nu, 2.0 * math.pi)
-            Ph = P @ h
-            # S = H P H^T + R
-            S = h @ Ph + R[c]
-            ratio = nu * nu / S
-            if ratio > gate2 and consecutive[c] < opts.max_consecutive_gated:
-                consecutive[c] += 1
-                nis[c].append((events.time[j], ratio, False))
-                outliers.append({"channel": names[c], "t": float(events.time[j]),
-                                 "value": float(events.value[j]), "predicted": float(y),
-                                 "sigma": float(math.sqrt(S))})
-                continue
-            if ratio > gate2:
-                warnings.warn(
-                    f"channel {names[c]}: {consecutive[c]} consecutive samples beyond "
-                    f"{opts.gate_sigma} sigma up to t={events.time[j]:.3f} s; accepting the next one "
-                    "(a lasting step, or the filter is diverging)",
-                    FilterWarning, stacklevel=3,
-                )
-            consecutive[c] = 0
-            nis[c].append((events.time[j], ratio, True))
-            # K = P H^T / S;  x = x + K nu;  P = P - K S K^T
-            gain = Ph / S
-            x = x + gain * nu
-            P = P - np.outer(gain, Ph)
-        P = 0.5 * (P + P.T)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
-            raise FloatingPointError(
-                f"Kalman filter diverged (non-finite state or covariance) at t={steps[k]:.3f} s; "
-                "check the measurement_std and q_* options against the data's noise"
-            )
-        x_filt[k], P_filt[k] = x, P
-    return _FilterRun(x_filt, P_filt, x_pred, P_pred, Phis, nis, outliers)
+    beyond = [None]  # the last sample accepted beyond the gate: (channel, t, value, predicted)
+
+    def run(k0: int, k1: int, x, P, consecutive: list, log: bool):
+        """Steps k0 .. k1 - 1 from the filtered ``x, P`` of step k0 - 1 (``x0, P0`` before step 0);
+        ``log``: record innovations and outliers and warn (the first pass, not a replay)."""
+        seg = ForwardSegment.empty(k0, k1 - k0, n)
+        for k in range(k0, k1):
+            i = k - k0
+            if k:
+                dt = steps[k] - steps[k - 1]
+                x_prev = x
+                x, Phi = km.transition(x, accel[k - 1], accel[k], dt, g)
+                if moment_inputs:
+                    x = _add_moment_increments(x_prev, x, Phi, moment_inputs, k)
+                # P_k+1|k = Phi P Phi^T + Q dt   (rectangular rule for the discrete process noise)
+                P = Phi @ P @ Phi.T
+                P.flat[:: n + 1] += q_steps[k] * dt  # diagonal
+                seg.into[i] = Phi
+            else:
+                seg.into[i] = np.eye(n)
+            seg.x_pred[i], seg.P_pred[i] = x, P
+            for j in range(ptr[k], ptr[k + 1]):
+                c = events.channel[j]
+                y, h = km.measurement(names[c], x, events.aux[j])
+                # innovation nu = z - h(x);  heading and drift innovations wrapped to (-pi, pi]
+                nu = events.value[j] - y
+                if angle[c]:
+                    nu = math.remainder(nu, 2.0 * math.pi)
+                Ph = P @ h
+                # S = H P H^T + R
+                S = h @ Ph + R[c]
+                ratio = nu * nu / S
+                if ratio > gate2 and consecutive[c] < opts.max_consecutive_gated:
+                    consecutive[c] += 1
+                    if log:
+                        nis[c].append((events.time[j], ratio, False))
+                        outliers.append({"channel": names[c], "t": float(events.time[j]),
+                                         "value": float(events.value[j]), "predicted": float(y),
+                                         "sigma": float(math.sqrt(S))})
+                    continue
+                if ratio > gate2:
+                    beyond[0] = (names[c], float(events.time[j]), float(events.value[j]), float(y))
+                    if log:
+                        warnings.warn(
+                            f"channel {names[c]}: {consecutive[c]} consecutive samples beyond "
+                            f"{opts.gate_sigma} sigma up to t={events.time[j]:.3f} s; accepting the next one "
+                            "(a lasting step, or the filter is diverging)",
+                            FilterWarning, stacklevel=4,
+                        )
+                consecutive[c] = 0
+                if log:
+                    nis[c].append((events.time[j], ratio, True))
+                # K = P H^T / S;  x = x + K nu;  P = P - K S K^T
+                gain = Ph / S
+                x = x + gain * nu
+                P = P - np.outer(gain, Ph)
+            P = 0.5 * (P + P.T)
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
+                raise _divergence(k, steps, x, P, seg.x_pred[i], beyond[0])
+            seg.x_filt[i], seg.P_filt[i] = x, P
+        return seg, x, P
+
+    def replay(k0: int, k1: int, checkpoint) -> ForwardSegment:
+        x, P, consecutive = checkpoint
+        with np.errstate(over="ignore", invalid="ignore"):
+            return run(k0, k1, x, P, list(consecutive), log=False)[0]
+
+    history = ForwardHistory(replay, max_bytes=opts.history_mb * 2.0**20)
+    x, P, consecutive = x0.copy(), P0.copy(), [0] * len(names)
+    for k0 in range(0, K, segment_steps):
+        checkpoint = (x.copy(), P.copy(), tuple(consecutive))
+        # overflow on the way to a non-finite state is reported by FilterDivergenceError, not numpy
+        with np.errstate(over="ignore", invalid="ignore"):
+            seg, x, P = run(k0, min(k0 + segment_steps, K), x, P, consecutive, log=True)
+        history.add(seg, checkpoint)
+    return _FilterRun(history, nis, outliers)
+
+
+def _divergence(k: int, steps, x, P, x_pred, beyond) -> FilterDivergenceError:
+    """The error of a non-finite state or covariance at step ``k``: which states, the time, and
+    the last sample accepted beyond the gate (``(channel, t, value, predicted)`` or None), the
+    usual way in: an absurd sample accepted after ``max_consecutive_gated`` gated ones."""
+    names = km.state_names(True, True, True)[: len(x)]
+    bad = [names[i] for i in range(len(x)) if not (np.isfinite(x[i]) and np.isfinite(P[i, i]))]
+    shown = ", ".join(bad[:8]) + (f" and {len(bad) - 8} more" if len(bad) > 8 else "") if bad else \
+        "covariance (off-diagonal)"
+    where = "in the prediction from the previous step" if not np.all(np.isfinite(x_pred)) else "in the updates"
+    cause = ""
+    if beyond is not None:
+        cause = (f"; the last sample accepted beyond the gate: channel {beyond[0]} at t={beyond[1]:.3f} s, "
+                 f"{beyond[2]:.6g} against predicted {beyond[3]:.6g}")
+    return FilterDivergenceError(
+        f"Kalman filter diverged at t={steps[k]:.3f} s ({where}): non-finite {shown}{cause}. Check that "
+        "channel's units and values (check_plausibility, screen_record) and the measurement_std and q_* "
+        "options against the data's noise"
+    )
 
 
 def _check_divergence(run: _FilterRun, names: list[str], opts: CompatOptions) -> dict[str, float]:
@@ -968,6 +1043,8 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
         ValueError: missing mandatory channels, channels with fewer than 2 finite samples, bad
             option values, side-force relation requested for an aircraft without priors, a moment
             relation requested on a record without its controls (da, dr; de for pitch).
+        FilterDivergenceError (a ValueError): the filter or the smoother diverged; the message
+            names the states, the time and the channel updated last.
 
     Warns:
         FilterWarning: gated outliers, innovation statistics beyond ``nis_limit``.
@@ -1023,21 +1100,29 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
             FilterWarning, stacklevel=2,
         )
     if opts.smoother:
-        x_all, P_out = rts_smoother(run.x_filt, run.P_filt, run.x_pred, run.P_pred, run.Phi, out_idx)
-        x_out = x_all[out_idx]
+        try:
+            smoothed = rts_smooth(run.history, out_idx, _COVARIANCE_BLOCK)
+        except np.linalg.LinAlgError as exc:
+            raise FilterDivergenceError(
+                f"RTS smoother diverged: a predicted covariance is singular ({exc}); check the channels' "
+                "units and values (check_plausibility) and the q_* options"
+            ) from exc
     else:
-        x_out, P_out = run.x_filt[out_idx], run.P_filt[out_idx]
+        smoothed = filtered_pass(run.history, out_idx, _COVARIANCE_BLOCK)
+    x_out = smoothed.x[out_idx]
 
     # ground velocity for the runway-heading fallback
     L_out = np.stack([km.dcm(*x[km.PHI:km.PSI + 1])[0] for x in x_out])  # (M, 3, 3)
     v_ned = np.einsum("mij,mi->mj", L_out, x_out[:, km.U:km.W + 1])  # (M, 3) = L^T uvw
     heading, heading_source = _runway_heading(opts, record, v_ned[:, 0], v_ned[:, 1])
 
-    derived = [_derived(x, heading) for x in x_out]
-    values = np.stack([d[0] for d in derived])  # (M, 9)
-    D = np.stack([d[1] for d in derived])  # (M, 9, n)
-    derived_std = np.sqrt(np.einsum("mdi,mij,mdj->md", D, P_out, D))  # (M, 9)
-    state_std = np.sqrt(np.einsum("mii->mi", P_out))  # (M, n)
+    values = np.empty((len(x_out), 9))
+    D = np.empty((len(x_out), 9, len(_COVARIANCE_BLOCK)))  # (M, 9, b): the gradients' non-zero columns
+    for m, x in enumerate(x_out):
+        values[m], gradient = _derived(x, heading)
+        D[m] = gradient[:, _COVARIANCE_BLOCK]
+    derived_std = np.sqrt(np.einsum("mdi,mij,mdj->md", D, smoothed.covariance, D))  # (M, 9)
+    state_std = np.sqrt(smoothed.variance)  # (M, n)
 
     table = {"t": out_t}
     for i, name in enumerate(names):
@@ -1065,7 +1150,7 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
     state["observability"] = observability
 
     airborne = ~_on_ground(record, out_t, ac)
-    summary = _observability_summary(state, P_out, airborne, side_force, opts)
+    summary = _observability_summary(state, smoothed.covariance, airborne, side_force, opts)
     trajectory_rms = None
     if "lat" in record and "lon" in record:
         trajectory_rms = trajectory_vs_gps(state, record)[1]
@@ -1079,13 +1164,16 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
     return state
 
 
-def _observability_summary(state, P_out, airborne, side_force: bool, opts: CompatOptions) -> dict:
+def _observability_summary(state, covariance, airborne, side_force: bool, opts: CompatOptions) -> dict:
+    """Observability statistics over the airborne rows; ``covariance`` ``(M, b, b)`` the smoothed
+    block of :data:`_COVARIANCE_BLOCK` at the rows."""
     rows = airborne if airborne.any() else np.ones(len(state), dtype=bool)
     obs = state["observability"].to_numpy()[rows]
     psi = np.unwrap(state["psi"].to_numpy()[rows])
     mid = np.flatnonzero(rows)[len(obs) // 2]
-    P = P_out[mid]
-    corr = P[km.BAL, km.WD] / math.sqrt(P[km.BAL, km.BAL] * P[km.WD, km.WD])
+    P = covariance[mid]
+    bal, wd = _COVARIANCE_BLOCK.index(km.BAL), _COVARIANCE_BLOCK.index(km.WD)
+    corr = P[bal, wd] / math.sqrt(P[bal, bal] * P[wd, wd])
     summary = {
         "median": float(np.median(obs)), "min": float(obs.min()),
         "threshold": opts.observability_threshold, "side_force": side_force,
