@@ -17,6 +17,7 @@ from neurofuzzy.flight import compat
 from neurofuzzy.flight.compat import CompatOptions, reconstruct, wind_table
 from neurofuzzy.flight.fdr import Channel, FDRRecord
 from neurofuzzy.flight.frames import ned_to_body, runway_components
+from neurofuzzy.flight.quality import QualityReport
 
 DEG = math.pi / 180.0
 RATES = {
@@ -492,7 +493,8 @@ def test_outlier_spike_is_gated_and_flagged(turning):
     values[spike] += 5.0 * DEG
     record.channels["theta"] = Channel("theta", ch.t, values, ch.unit, ch.rate_hz, ch.source)
     with pytest.warns(FilterWarning, match="gated as outliers"):
-        state = reconstruct(record)
+        # the filter's own gating: without the screening, which would leave the spike out first
+        state = reconstruct(record, quality=QualityReport())
     outliers = state.attrs["outliers"]
     assert [o["channel"] for o in outliers] == ["theta"]
     assert outliers[0]["t"] == pytest.approx(ch.t[spike])

@@ -122,6 +122,7 @@ from neurofuzzy.flight import kinematics as km
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import G0, density, isa_pressure, isa_temperature, speed_of_sound
 from neurofuzzy.flight.frames import runway_components, wind_from_direction
+from neurofuzzy.flight.quality import QualityReport, screen_record
 from neurofuzzy.flight.resample import resample, uniform_grid
 from neurofuzzy.flight.smoother import ForwardHistory, ForwardSegment, filtered_pass, rts_smooth
 from neurofuzzy.flight.trajectory import gps_positions, trajectory_vs_gps
@@ -1012,7 +1013,8 @@ def _derived(x: np.ndarray, heading: float):
     return np.array([V, alpha, beta, w_x, w_y, w_z, speed, frm, va[1]]), D
 
 
-def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, **overrides) -> pd.DataFrame:
+def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, quality: QualityReport | None = None,
+                **overrides) -> pd.DataFrame:
     """Compatibility check of an FDR record: EKF over the kinematic equations + RTS smoother.
 
     Args:
@@ -1023,6 +1025,11 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
             ``gps_position``), ``wow``, ``h_p``, ``T_s``.
         aircraft: :class:`~neurofuzzy.flight.aircraft.Aircraft`, a YAML path, or ``None`` (JSBSim 737).
         options: a :class:`CompatOptions`; keyword ``overrides`` replace single fields.
+        quality: spikes and stuck stretches (:class:`~neurofuzzy.flight.quality.QualityReport`)
+            whose samples are left out of the filter's inputs and measurements (NaN: an input is
+            interpolated across, with gap noise beyond ``max_input_gap``; a control's samples
+            leave its moment relation); ``None``: :func:`~neurofuzzy.flight.quality.screen_record`
+            of the record with the defaults; ``QualityReport()``: none.
 
     Returns:
         The state table, one row per output time (``output_rate``, default 8 Hz), SI units
@@ -1036,7 +1043,8 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
         covariance, ``outlier`` (a gated sample nearest this row) and ``observability`` in [0, 1].
         ``attrs``: ``options``, ``side_force``, ``moment_relation`` (the axes used), ``runway_heading``, ``updates`` (accepted samples
         per channel), ``outliers`` (list of dicts), ``nis_mean``, ``gaps``, ``observability``
-        (summary), ``trajectory_rms`` [m] against GPS (``None`` without GPS).
+        (summary), ``trajectory_rms`` [m] against GPS (``None`` without GPS), ``quality`` (the
+        flagged stretches left out: dicts of channel, t_start, t_end, kind and the evidence).
 
     Raises:
         TypeError: unknown option or wrong option type; record not an FDRRecord.
@@ -1049,10 +1057,15 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
     Warns:
         FilterWarning: gated outliers, innovation statistics beyond ``nis_limit``.
         ObservabilityWarning: sideslip and crosswind not separable on this record.
-        DataWarning: accelerometer gaps, unknown runway heading.
+        DataWarning: accelerometer gaps, unknown runway heading, spikes and stuck stretches left out.
     """
     opts = _resolve_options(options, overrides)
     ac = load_aircraft(aircraft)
+    if quality is not None and not isinstance(quality, QualityReport):
+        raise TypeError(f"quality must be a QualityReport (screen_record) or None, got {type(quality).__name__}")
+    screening = screen_record(record, ac) if quality is None else quality
+    screening.warn("Their samples are left out of the compatibility check (attrs['quality']).")
+    record = screening.cleaned(record)
     side_force = bool(ac.side_force) if opts.side_force is None else opts.side_force
     if side_force:
         missing = [k for k in km.SIDE_FORCE_STATES if k not in ac.side_force]
@@ -1160,6 +1173,8 @@ def reconstruct(record, aircraft=None, *, options: CompatOptions | None = None, 
         updates={c: sum(ok for _, _, ok in e) for c, e in zip(events.names, run.nis)},
         outliers=run.outliers, nis_mean=nis_mean, gaps=gaps, observability=summary,
         trajectory_rms=trajectory_rms,
+        quality=[{"channel": f.channel, "t_start": f.t_start, "t_end": f.t_end, "kind": f.kind, **f.evidence}
+                 for f in screening.flags],
     )
     return state
 
