@@ -7,6 +7,8 @@ description: >-
   4 Hz; a_N 8 Hz; psi, ground speed, drift, vertical speed, alpha (vane), CAS, stabilizer, flap,
   radio/pressure altitude, SAT, GPS 1 Hz; N1, N2 and the recorder's own wind every 4 s;
   weight on wheels 4 Hz. Heading is true (no magnetic variation applied).
+# No aircraft_type, runway or touchdown here: the first line of each file (write_fdr) carries the
+# simulated flight's aircraft_type, runway_heading, field_elevation and touchdown_time.
 time: {column: t_s, unit: s}
 magnetic_variation_deg: 0.0
 channels:
