@@ -6,9 +6,11 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import A330_CLIMB
 
 from neurofuzzy.__main__ import main
 from neurofuzzy.config import ConfigError
@@ -155,3 +157,80 @@ def test_no_config_file_of_a_model_copies_the_input_sets():
     """The inputs of Eqs. 1 and 2 are named once, in the pipeline config."""
     configs = Path(DEFAULT_CONFIG).parent
     assert not (configs / "coefficients").exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# end to end through a mapping: a recorded flight and a simulated one in a neutral layout
+# ---------------------------------------------------------------------------------------------
+
+KT = 1852.0 / 3600.0
+
+
+def _rms(a, b):
+    return float(np.sqrt(np.mean((np.asarray(a) - np.asarray(b)) ** 2)))
+
+
+@pytest.mark.slow
+def test_analyse_the_a330_record_through_its_mapping(tmp_path):
+    """The shared A330 climb, as an investigator runs it: its mapping and its aircraft config.
+    The wind agrees with the recorder's own (3 kt RMS where it exceeds 15 kt), there is no
+    phantom downdraft (the 737 config gave a steady 10-27 kt), no Table 2 without a touchdown,
+    and the report says why there is no ground-effect analysis for a climb."""
+    path = A330_CLIMB / "a330_climb_fdr.csv"
+    if not path.is_file():
+        pytest.skip(f"A330 sample not found at {path}")
+    out = tmp_path / "a330"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        status = main(["analyse", str(path), "--mapping", "a330", "--aircraft", "a330", "--out", str(out), *FAST])
+    assert status == 0
+    from neurofuzzy.flight.fdr import read_fdr
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        record = read_fdr(path, "a330")
+    state = pd.read_csv(out / "process" / "state.csv")
+    speed = record["wind_speed"]
+    strong = speed.values > 15.0 * KT
+    assert strong.sum() > 100
+    assert _rms(np.interp(speed.t, state["t"], state["wind_speed"])[strong], speed.values[strong]) < 3.0 * KT
+    assert abs(state["W_z"].mean()) < 3.0 * KT
+    assert not (out / "table2_wind.csv").exists()
+    assert len(list((out / "models").glob("*/model.pt"))) == 12
+    report = (out / "report.md").read_text()
+    assert "never flew in ground effect" in report
+    assert json.loads((out / "diagnostics.json").read_text())["record"]["aircraft"].startswith("Airbus A330")
+
+
+@pytest.mark.slow
+def test_analyse_a_simulated_flight_in_a_neutral_layout(tmp_path):
+    """A JSBSim approach written as another source would write it (its own column names, each
+    channel only at its own instants, GPS lat and lon at different instants, a magnetic heading,
+    a normalised flap, no pressure altitude; runway, field and touchdown in the mapping),
+    analysed through the mapping written for it: the wind and the coefficients follow the truth."""
+    from _neutral_layout import neutral_layout
+    from neurofuzzy.flight.coefficients import coefficient_r2
+    from neurofuzzy.simulation import load_scenario, simulate
+
+    scenario = load_scenario("short_final")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, truth = simulate(scenario)
+    table, mapping = neutral_layout(truth, field_elevation_ft=scenario.runway.elevation_ft, pressure_altitude=False)
+    table.to_csv(tmp_path / "approach.csv", index=False, na_rep="")
+    (tmp_path / "approach.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
+    out = tmp_path / "run"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        status = main(["analyse", str(tmp_path / "approach.csv"), "--mapping", str(tmp_path / "approach.yaml"),
+                       "--aircraft", "737", "--out", str(out), *FAST])
+    assert status == 0
+    state = pd.read_csv(out / "process" / "state.csv")
+    airborne = state["t"] < truth.attrs["touchdown_time"]
+    for column in ("W_x", "W_y", "W_z"):
+        true = np.interp(state["t"][airborne], truth["t"], truth[column])
+        assert _rms(state[column][airborne], true) < 2.0 * KT, column
+    scores = coefficient_r2(pd.read_csv(out / "process" / "processed.csv"), truth)
+    assert scores["CN"] > 0.8 and scores["Cy"] > 0.8, scores
+    assert (out / "table2_wind.csv").is_file()  # the touchdown time came from the mapping
+    assert (out / "table4_derivatives.csv").is_file()

@@ -84,6 +84,7 @@ _EXTRA_TITLES = {
     "hysteresis": "Hysteresis loops in pure sideslip",
     "oscillatory": "Oscillatory derivatives",
     "ground_effect": "Ground effect at alpha = 3 deg",
+    "not_applicable": "Analyses this flight holds nothing for",
 }
 
 #: What a reader needs to read a known extra table, shown above it.
@@ -492,10 +493,11 @@ def render_analysis(
                                         title="Oscillatory derivatives (small-amplitude oscillation)",
                                         label=config.path_model, touchdown=touchdown))
     ground = result.ground_effect
-    figure(figures.ground_effect_curves(ground, ["CN", "CNa_osc"], run_dir / "fig08_ground_effect_CN.png"))
-    figure(figures.ground_effect_curves(ground, ["Cm", "Cma_osc"], run_dir / "fig09_ground_effect_Cm.png"))
-    figure(figures.ground_effect_curves(ground, ["Cmde"], run_dir / "fig10_ground_effect_Cmde.png",
-                                        title="Elevator effectiveness at alpha = 3 deg"))
+    if ground is not None:
+        figure(figures.ground_effect_curves(ground, ["CN", "CNa_osc"], run_dir / "fig08_ground_effect_CN.png"))
+        figure(figures.ground_effect_curves(ground, ["Cm", "Cma_osc"], run_dir / "fig09_ground_effect_Cm.png"))
+        figure(figures.ground_effect_curves(ground, ["Cmde"], run_dir / "fig10_ground_effect_Cmde.png",
+                                            title="Elevator effectiveness at alpha = 3 deg"))
     figure(figures.hysteresis_loops(result.loops, run_dir / "fig11_hysteresis.png"))
 
     for path, caption in (extra_figures or {}).items():
@@ -511,8 +513,12 @@ def render_analysis(
         table4=result.table4,
         figures=written,
         extra_tables={"identifiability": result.identifiability[list(IDENTIFIABILITY_COLUMNS)],
-                      "hysteresis": result.loop_table},
-        data_tables={"derivatives_path": histories, "oscillatory_path": result.oscillatory, "ground_effect": ground},
+                      "hysteresis": result.loop_table,
+                      **({"not_applicable": pd.DataFrame(list(result.not_applicable.items()),
+                                                         columns=["analysis", "why"])}
+                         if result.not_applicable else {})},
+        data_tables={"derivatives_path": histories, "oscillatory_path": result.oscillatory,
+                     **({} if ground is None else {"ground_effect": ground})},
         title=config.title,
         r2_target=config.r2_target,
     )

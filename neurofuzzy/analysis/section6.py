@@ -8,6 +8,7 @@ identifiability, derivatives and oscillatory derivatives along the path (Figs. 6
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -73,8 +74,10 @@ class ModelAnalysis:
     ``set_points``: the Table-4 conditions; ``table4``: the set-point derivatives
     (``TABLE4_COLUMNS``); ``identifiability``: the verdict per derivative, condition and model;
     ``histories``/``oscillatory``: derivatives along the airborne path (``t`` and names);
-    ``ground_effect``: the curves against h/b; ``loops``/``loop_table``: the sideslip loops and
-    their summary; ``touchdown``: the first ground row's time [s] (None when all rows are airborne).
+    ``ground_effect``: the curves against h/b (None where the flight never flew in ground effect);
+    ``loops``/``loop_table``: the sideslip loops and their summary; ``touchdown``: the first ground
+    row's time [s] (None when all rows are airborne); ``not_applicable``: analysis -> why this
+    flight holds nothing for it.
     """
 
     set_points: pd.DataFrame
@@ -82,10 +85,11 @@ class ModelAnalysis:
     identifiability: pd.DataFrame
     histories: pd.DataFrame
     oscillatory: pd.DataFrame
-    ground_effect: pd.DataFrame
+    ground_effect: pd.DataFrame | None
     loops: object
     loop_table: pd.DataFrame
     touchdown: float | None = None
+    not_applicable: dict[str, str] = field(default_factory=dict)
 
     @staticmethod
     def airborne(processed: pd.DataFrame) -> pd.DataFrame:
@@ -139,11 +143,20 @@ def analyse_models(
                                        aircraft=lengths)
     oscillatory = oscillatory_derivatives(path_models, airborne, config.oscillatory_path, aircraft=lengths,
                                           config=config.ground_effect.oscillation)
-    ground = ground_effect(path_models, processed, aircraft=lengths, config=config.ground_effect)
+    not_applicable: dict[str, str] = {}
+    ground = None
+    low = float(airborne["h_b"].min()) if "h_b" in airborne.columns and len(airborne) else math.nan
+    if config.ground_effect.h_b is None and not low < config.ground_effect.h_b_max:
+        # a flight that never comes near the ground (a climb, a cruise) holds no ground effect
+        not_applicable["ground effect (Figs. 8-10)"] = (
+            f"the flight's lowest airborne h/b is {low:.3g}, above h_b_max {config.ground_effect.h_b_max:g}: "
+            "it never flew in ground effect")
+    else:
+        ground = ground_effect(path_models, processed, aircraft=lengths, config=config.ground_effect)
     # hysteresis about the beta-sweep set point closest to zero sideslip (its mean is set per loop)
     lateral = set_points[set_points["sweep"] == "beta"]
     base = lateral.iloc[int(np.argmin(np.abs(lateral["beta"].to_numpy())))].drop(["condition", "sweep"])
     loops = sideslip_loops(path_models, base, aircraft=lengths, config=config.hysteresis)
     return ModelAnalysis(set_points=set_points, table4=table4, identifiability=verdict, histories=histories,
                          oscillatory=oscillatory, ground_effect=ground, loops=loops, loop_table=loop_table(loops),
-                         touchdown=touchdown)
+                         touchdown=touchdown, not_applicable=not_applicable)
