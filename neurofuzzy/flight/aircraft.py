@@ -301,7 +301,8 @@ class _AircraftFile:
 
 
 def _priors(section) -> dict[str, Prior]:
-    return {f.name: getattr(section, f.name) for f in dataclasses.fields(section) if getattr(section, f.name) is not None}
+    values = {f.name: getattr(section, f.name) for f in dataclasses.fields(section)}
+    return {name: prior for name, prior in values.items() if prior is not None}
 
 
 def _build(raw: dict, source: str) -> Aircraft:
@@ -357,7 +358,9 @@ def load_aircraft(aircraft: Aircraft | str | Path | None = None) -> Aircraft:
     if isinstance(aircraft, Aircraft):
         return aircraft
     if not isinstance(aircraft, (str, Path, type(None))):
-        raise TypeError(f"aircraft must be an Aircraft, a path to a YAML file, a built-in name or None, got {aircraft!r}")
+        raise TypeError(
+            f"aircraft must be an Aircraft, a path to a YAML file, a built-in name or None, got {aircraft!r}"
+        )
     path = DEFAULT_AIRCRAFT if aircraft is None else Path(aircraft)
     if not path.is_file() and isinstance(aircraft, str) and (AIRCRAFT_DIR / f"{aircraft}.yaml").is_file():
         path = AIRCRAFT_DIR / f"{aircraft}.yaml"

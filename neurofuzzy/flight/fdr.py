@@ -409,7 +409,8 @@ class FDRMapping:
         if heading is not None and spec.runway.heading_reference == "magnetic":
             if variation is None:
                 raise ConfigError(
-                    f"{where}: runway.heading_reference 'magnetic' needs magnetic_variation_deg (true = magnetic + variation)"
+                    f"{where}: runway.heading_reference 'magnetic' needs magnetic_variation_deg "
+                    "(true = magnetic + variation)"
                 )
             heading = heading + spec.magnetic_variation_deg
         return cls(
