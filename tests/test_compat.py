@@ -452,9 +452,9 @@ def test_bad_option_value():
     with pytest.raises(ValueError, match="gate_sigma"):
         CompatOptions(gate_sigma=-1.0)
     for bad in (0, 2.5, True):
-        with pytest.raises(ValueError, match="moment_cn_window must be a positive integer"):
+        with pytest.raises(ValueError, match=r"^CompatOptions\.moment_cn_window: expected (int|a positive number)"):
             CompatOptions(moment_cn_window=bad)
-    with pytest.raises(ValueError, match="measurement_std: unknown channel"):
+    with pytest.raises(ValueError, match=r"measurement_std: expected channels from .*\(unknown \['Vx'\]\)"):
         CompatOptions(measurement_std={"Vx": 1.0})
 
 

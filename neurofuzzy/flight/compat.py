@@ -117,6 +117,7 @@ import numpy as np
 import pandas as pd
 from scipy.ndimage import uniform_filter1d
 
+from neurofuzzy.config import check_fields, positive
 from neurofuzzy.errors import DataWarning, FilterDivergenceError, FilterWarning, ObservabilityWarning
 from neurofuzzy.flight import kinematics as km
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
@@ -313,62 +314,49 @@ class CompatOptions:
     history_mb: float = 512.0
 
     def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == "normal_force_prior":
-                if value is not None and not (isinstance(value, (tuple, list)) and len(value) == 2
-                        and all(_is_number(v) for v in value) and value[1] > 0):
-                    raise ValueError(f"option normal_force_prior must be None or (mean, std > 0) [1/rad], got {value!r}")
-            elif f.name == "std0_moment_damping":
-                if not (isinstance(value, (tuple, list)) and len(value) == 3 and all(_is_number(v) and v > 0 for v in value)):
-                    raise ValueError(f"option std0_moment_damping must be three positive numbers (l_p and l_r, m_q, n_p and n_r), got {value!r}")
-            elif f.name == "moment_relation":
-                if value is not None and not (isinstance(value, (tuple, list)) and set(value) <= set(MOMENT_AXES)
-                                              and len(set(value)) == len(value)):
-                    raise ValueError(
-                        f"option moment_relation must be None or a tuple of distinct axes from {list(MOMENT_AXES)}, got {value!r}"
-                    )
-            elif f.name in ("multirate", "smoother", "gps_position", "recorded_wind"):
-                if not isinstance(value, bool):
-                    raise TypeError(f"option {f.name} must be True or False, got {value!r}")
-            elif f.name in ("side_force", "normal_force"):
-                if value is not None and not isinstance(value, bool):
-                    raise TypeError(f"option {f.name} must be True, False or None, got {value!r}")
-            elif f.name == "q_angular_acceleration":
-                triple = isinstance(value, (tuple, list)) and len(value) == 3
-                if value is not None and not (
-                    all(_is_number(v) and v > 0 for v in value) if triple else (_is_number(value) and value > 0)
-                ):
-                    raise ValueError(
-                        "option q_angular_acceleration must be None, a positive number or three of them "
-                        f"(roll, pitch, yaw) [rad/s^2/sqrt(s)], got {value!r}"
-                    )
-            elif f.name in ("runway_heading", "gravity"):
-                if value is not None and not _is_number(value):
-                    raise TypeError(f"option {f.name} must be a number or None, got {value!r}")
-            elif f.name == "measurement_std":
-                if not isinstance(value, dict):
-                    raise TypeError(f"option measurement_std must be a dict channel -> std, got {value!r}")
-                unknown = sorted(set(value) - set(_MEASUREMENT_STD))
-                if unknown:
-                    raise ValueError(
-                        f"option measurement_std: unknown channel(s) {unknown}; valid: {sorted(_MEASUREMENT_STD)}"
-                    )
-                bad = {k: v for k, v in value.items() if not (_is_number(v) and v > 0)}
-                if bad:
-                    raise ValueError(f"option measurement_std: values must be positive numbers, got {bad}")
-            elif f.name in ("max_consecutive_gated", "nis_window", "moment_cn_window"):
-                if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                    raise ValueError(f"option {f.name} must be a positive integer, got {value!r}")
-            elif f.name == "observability_threshold":
-                if not (_is_number(value) and 0.0 <= value <= 1.0):
-                    raise ValueError(f"option observability_threshold must be in [0, 1], got {value!r}")
-            elif not (_is_number(value) and value > 0):
-                raise ValueError(f"option {f.name} must be a positive number, got {value!r}")
+        check_fields(self, _OPTION_RULES, positive, where="CompatOptions")
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+def _normal_force_prior(value) -> str | None:
+    return None if value is None or value[1] > 0 else "null or [mean, std > 0] [1/rad]"
+
+
+def _moment_axes(value) -> str | None:
+    if value is None or (set(value) <= set(MOMENT_AXES) and len(set(value)) == len(value)):
+        return None
+    return f"null or distinct axes from {list(MOMENT_AXES)}"
+
+
+def _angular_acceleration_noise(value) -> str | None:
+    if isinstance(value, tuple) and len(value) != 3:
+        return "null, a positive number or three of them (roll, pitch, yaw) [rad/s^2/sqrt(s)]"
+    return positive(value)
+
+
+def _measurement_std(value) -> str | None:
+    unknown = sorted(set(value) - set(_MEASUREMENT_STD))
+    if unknown:
+        return f"channels from {sorted(_MEASUREMENT_STD)} (unknown {unknown})"
+    return None if all(positive(v) is None for v in value.values()) else "positive standard deviations"
+
+
+def _unit_interval(value) -> str | None:
+    return None if 0.0 <= value <= 1.0 else "a value in [0, 1]"
+
+
+def _anything(value) -> None:
+    return None
+
+
+#: Value rules of the options beyond their annotated types; every other number must be positive.
+_OPTION_RULES = {
+    "normal_force_prior": _normal_force_prior,
+    "moment_relation": _moment_axes,
+    "q_angular_acceleration": _angular_acceleration_noise,
+    "measurement_std": _measurement_std,
+    "observability_threshold": _unit_interval,
+    "runway_heading": _anything,
+}
 
 
 def _resolve_options(options: CompatOptions | None, overrides: dict) -> CompatOptions:
