@@ -87,7 +87,8 @@ models:
     eq2: [alpha, beta, phi, p, r, k2, da, dr, mach, alpha_dot, beta_dot, h_b, hdot]         # the paper's Eq. 2
   coefficients: {Cx: eq1, CN: eq1, Cm: eq1, Cy: eq2, Cl: eq2, Cn: eq2}
   kinds: [flm, ffnn]             # model kinds trained for every coefficient
-  rows: airborne                 # boolean processed-table column: the rows the models are fitted on
+  rows: model_row                # boolean processed-table column of the rows the models are fitted on
+                                 # (model_row: airborne and clear of flagged spikes and stuck stretches)
   flm:                           # FLM: structure search on held-out contiguous time blocks (Eq. 6), least squares (Eq. 5)
     model: {kind: flm}
     structure: {enabled: true, min_gain: 0.001, max_cells: 256, max_mfs: 4, score: val, ridge: 1.0e-06}

@@ -90,13 +90,13 @@ class ModelAnalysis:
     loop_table: pd.DataFrame
     touchdown: float | None = None
     not_applicable: dict[str, str] = field(default_factory=dict)
+    rows: str = "airborne"
 
-    @staticmethod
-    def airborne(processed: pd.DataFrame) -> pd.DataFrame:
-        """The rows of ``processed`` the models were trained on (``airborne``, where it has one)."""
-        if "airborne" not in processed.columns:
+    def airborne(self, processed: pd.DataFrame) -> pd.DataFrame:
+        """The rows of ``processed`` the models were trained on (column ``rows``, where it has one)."""
+        if self.rows not in processed.columns:
             return processed
-        return processed[processed["airborne"].astype(bool)]
+        return processed[processed[self.rows].astype(bool)]
 
 
 def analyse_models(
@@ -107,6 +107,7 @@ def analyse_models(
     truth: pd.DataFrame | None = None,
     true_derivatives: Callable[[pd.DataFrame], pd.DataFrame] | None = None,
     config: AnalysisConfig | None = None,
+    rows: str = "airborne",
 ) -> ModelAnalysis:
     """Run the section-VI analyses on the models of one flight.
 
@@ -116,6 +117,8 @@ def analyse_models(
     ``condition``, ``truth``; see :func:`set_point_truth`), or ``true_derivatives``: a function
     taking the set-point conditions (processed-table columns, SI) and returning one row per
     condition with a column per derivative name (e.g. the JSBSim virtual wind tunnel).
+    ``rows``: the boolean column of the rows the models were trained on (their support and
+    envelope; ``model_row`` leaves out the samples the quality screening flagged).
     """
     config = config or AnalysisConfig()
     if config.path_model not in models:
@@ -123,13 +126,12 @@ def analyse_models(
     if truth is not None and true_derivatives is not None:
         raise ValueError("analyse_models: give truth or true_derivatives, not both")
     lengths = reference_lengths(aircraft)
-    airborne = processed
     touchdown = None
     if "airborne" in processed.columns:
         on = processed["airborne"].astype(bool).to_numpy()
-        airborne = processed[on]
         if not on.all():
             touchdown = float(processed["t"].iloc[int(np.argmax(~on))])
+    airborne = processed[processed[rows].astype(bool)] if rows in processed.columns else processed
     path_models = models[config.path_model]
 
     set_points = set_point_conditions(processed, overrides=config.set_point_overrides)
@@ -159,4 +161,4 @@ def analyse_models(
     loops = sideslip_loops(path_models, base, aircraft=lengths, config=config.hysteresis)
     return ModelAnalysis(set_points=set_points, table4=table4, identifiability=verdict, histories=histories,
                          oscillatory=oscillatory, ground_effect=ground, loops=loops, loop_table=loop_table(loops),
-                         touchdown=touchdown, not_applicable=not_applicable)
+                         touchdown=touchdown, not_applicable=not_applicable, rows=rows)

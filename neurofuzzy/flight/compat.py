@@ -12,95 +12,58 @@ Observability. With the kinematics alone a straight approach leaves crosswind an
 inseparable: airspeed fixes the air-relative velocity only to a circle. The filter reports, per
 output row, ``observability`` = 1 - (smoothed std of the lateral air-relative velocity
 ``V sin(beta)``) / (its prior std, that of one wind component's random walk at that time): 0 when
-the data told nothing about sideslip against crosswind, 1 when they fix it. It warns
-(``ObservabilityWarning``) where the median over the airborne rows is below a threshold. The remedy is the aerodynamic
-side-force relation a_y = qbar S / m (CY0 + CYb beta + CYdr dr) as a measurement of the lateral
-specific force (airborne samples only), with CY0, CYb, CYdr as states whose Gaussian priors come
-from the aircraft config (on by default when the config has them). Then beta is estimated from
-a_y through the prior CYb: a coefficient CYb estimated downstream from this beta reflects that
-prior (beta and CYb enter as a product, their scale is set by the prior), whereas Cnb, Cnr, Cndr
-come from the yawing moment, which the side-force relation does not involve; they inherit the
-beta estimate but not the CYb value.
+the data told nothing about sideslip against crosswind, 1 when they fix it, and warns
+(``ObservabilityWarning``) where the median over the airborne rows is below a threshold. The
+remedy is the aerodynamic side-force relation a_y = qbar S / m (CY0 + CYb beta + CYdr dr) as a
+measurement of the lateral specific force (airborne samples), with CY0, CYb, CYdr as states whose
+Gaussian priors come from the aircraft config (on where the config has them). beta is then scaled
+by the prior CYb: a CYb estimated downstream reflects that prior, whereas Cnb, Cnr, Cndr come from
+the yawing moment, which the relation does not involve (they inherit the beta estimate, not the
+CYb value).
 
 Alpha-vane bias against vertical wind: both shift the measured angle of attack by about the same
-amount (delta alpha ~ delta W_D / V); they separate only through changes of airspeed and pitch
-attitude. The state table's ``attrs["observability"]["b_alpha_W_D_correlation"]`` is their
-smoothed correlation coefficient (near +-1: the data do not separate them; b_alpha then stays
-near its prior and W_z carries the difference). Measured: 0.96 on the synthetic approaches and on
-the A330 climb; the A330 vane bias comes out +0.1..+1.9 deg depending on q_wind, while CHANNELS.md
-finds the vane 0.3 deg below pitch minus flight-path angle: the data do not support a vane-bias
-estimate better than about 1 deg, and W_z is uncertain by that much times V.
+amount (delta alpha ~ delta W_D / V) and separate only through changes of airspeed and pitch
+attitude. ``state.attrs["observability"]["b_alpha_W_D_correlation"]`` (``analyse``'s
+diagnostics.json: compat.observability) is their smoothed correlation (near +-1: not separated; b_alpha stays near its prior and W_z carries the
+difference). It is 0.96 on the synthetic approaches and on the A330 climb: there the data do not
+support a vane-bias estimate better than about 1 deg, and W_z is uncertain by that much times V.
 
-Vertical wind bandwidth: the vane and airspeed are sampled at 1 Hz, so with the kinematics alone
-gusts faster than about 0.5 Hz leave no trace; in moderate turbulence (the default JSBSim
-scenario) W_z is within 0.4 kt of the truth at the vane samples and about 1.2 kt RMS on the 4-Hz
-output grid, the truth's own content above 0.5 Hz (bench/compat_accuracy.py prints both). The
-optional normal-force relation (``normal_force=True``) reads alpha between vane samples from
-the 8-Hz a_N: W_z 1.16 -> 0.70 kt, alpha 0.47 -> 0.28 deg on the default scenario, 0.62 -> 0.45
-kt on the microburst; but 0.30 -> 0.52 kt in calm air (elevator, flap and flare changes of CN
-then outweigh the gusts) and on the A330 climb (thrust's normal component, flap retraction) it
-drives the vane bias to 4 deg. Hence it is on only where the aircraft config gives a CNa prior
-(its ``normal_force`` section, as for the side-force relation): the JSBSim 737's does, with it
-W_z is 0.90 / 0.57 / 0.65 kt RMS on the crosswind / microburst / calm scenarios (1.20 / 0.62 /
-0.29 without; bench/compat_accuracy.py); the A330 climb's generic config does not. Unlike CYb,
-CNa is fixed by the data (the vane measures alpha's scale), so the downstream CN and its
-derivatives do not inherit the prior.
+Vertical-wind bandwidth: the vane and airspeed are sampled at 1 Hz, so with the kinematics alone
+gusts faster than about 0.5 Hz leave no trace. The normal-force relation (``normal_force``) reads
+alpha between the vane samples from the 8-Hz a_N (a_N = qbar S / m (CN0 + CNa alpha), CN0 a random
+walk, CNa with a Gaussian prior). It is on where the aircraft config gives a CNa prior: elevator,
+flap and flare changes of CN in calm air, or the thrust's normal component and flap retraction in
+a climb, otherwise pull the vane bias. Unlike CYb, CNa is fixed by the data (the vane measures
+alpha's scale), so the downstream CN and its derivatives do not inherit the prior.
 
-Moment relation. No rate gyro is recorded: between the 4-Hz attitude samples the angular
-accelerations are otherwise random walks, and their fast, control- and gust-driven part is
-smoothed away. With ``moment_relation`` each airborne sample of the aileron is a
-pseudo-measurement (equation error in the filter; Klein & Morelli 2006 sec. 5.1, joint state and
-parameter estimation as in Jategaonkar 2015 sec. 7.2)
+Moment relations. No rate gyro is recorded: between the 4-Hz attitude samples the angular
+accelerations would be random walks, and their fast, control- and gust-driven part smoothed
+away. With ``moment_relation`` each airborne sample of the aileron is a pseudo-measurement
+(equation error in the filter; Klein & Morelli 2006 sec. 5.1; joint state and parameter
+estimation, Jategaonkar 2015 sec. 7.2)
 
     0 = p_dot - Q_l (l_0 + l_b beta + l_p p b/(2V) + l_r r b/(2V) + l_da da + l_dr dr),  Q_l = qbar S b / Ixx
 
 with r_dot and n_* (Izz) alike, and 0 = q_dot - Q_m (m_0 + m_N CN_m + m_q q cbar/(2V) + m_de de)
-at the elevator samples (Iyy, cbar); qbar and V from the recorded air data. The
-parameters are states that start at 0 (no prior aerodynamic model; they absorb the inertia
-coupling through Ixz too), so the relation says only that the angular accelerations follow
-the recorded controls, sideslip and rates linearly with slowly varying gains; the biases
-l_0, m_0, n_0 follow trims, flaps and thrust asymmetry. By default each relation runs where
-the record has its controls (da and dr; de). The air data enter only as inputs (zero
-gradient), so the relations never move the wind: sideslip in the lateral relations (coupled,
-they traded beta against the side-force relation: all three relations coupled, W_y 1.1 -> 3.6
-kt, beta 0.42 -> 1.47 deg RMS on the default scenario), and in pitch the measured normal-force
-coefficient CN_m = a_N / (qbar S / m) in place of alpha: alpha's pitching moment is
-Cma alpha = (Cma / CNa) CN about the aerodynamic centre, and the 8-Hz accelerometer sees the
-vertical gusts between the 1-Hz vane samples, which the filter's alpha smooths away.
-The relations also drive the angular accelerations between their samples: over each filter step
-the change of Q (theta . phi), with the inputs linear between their samples, is added to p_dot,
-q_dot, r_dot, so the random walk is on what the relations leave unexplained, not on the
-accelerations themselves. With the random walk on the accelerations the smoother shrank the
-relations' gains (a smaller gain makes smaller excursions, which the random walk rewards): on
-the crosswind scenario m_de came out -0.88 against -0.957 from a least-squares fit of the true
-q_dot on the same regressors, at any pitch noise level that kept the calm scenario's Cm; with
-the increments -0.957, and the set-point Cmde of the models follows (Table 4).
-Measured (bench/compat_accuracy.py, R^2 against the truth on the crosswind / microburst
-scenarios; without -> with the roll and yaw relations): p_dot 0.94 / 0.83 -> 0.97 /
-0.87, r_dot 0.83 / 0.55 -> 0.91 / 0.71, Cl 0.95 / 0.85 -> 0.97 / 0.91, Cn 0.85 / 0.62 -> 0.94 /
-0.81; p, r RMS 0.20, 0.13 -> 0.17, 0.13 deg/s and W_y 1.25 -> 0.78 kt, beta 0.50 -> 0.30 deg on
-the crosswind, the wind and biases otherwise within 0.05 kt and 0.0006 g of the run without;
-insensitive to the relation's noise between 0.002 and 0.01 rad/s^2 (default 0.005, a fraction of
-the 0.4-4 deg/s^2 the angular accelerations reach in turbulence). The pitch relation then adds
-(crosswind / microburst / calm) q_dot 0.895 / 0.61 / -1.39 -> 0.949 / 0.83 / 0.63 and Cm 0.891 /
-0.706 / -1.4 -> 0.941 / 0.855 / 0.61, q 0.12 / 0.08 / 0.10 -> 0.10 / 0.05 / 0.05 deg/s RMS, with
-W_z 0.91 / 0.46 / 0.60 -> 0.85 / 0.45 / 0.62 kt. An earlier form with the filter's alpha as a
-coupled regressor reached Cm 0.94 / 0.86 / 0.56 but moved W_z to 0.72 / 0.99 / 1.32 kt (the
-pitching moment of flaps, thrust and flare that m_0 does not follow went into alpha); with alpha
-as a zero-gradient input, Cm 0.934 / 0.855 / 0.53. Adding alpha beside CN_m, alpha_dot (from
-the differenced a_N) or the thrust's pitching moment (from the interpolated N2) changed Cm by
-less than 0.01: not kept. (These figures predate the increments and the noise levels above: with
-them and the 3-sample mean of CN_m (``moment_cn_window``), crosswind / microburst / calm, Cm
-0.956 / 0.898 / 0.72, Cn 0.985 / 0.893, Cl 0.993 / 0.954.) The coefficients derived from these
-accelerations carry the linear structure only as far as the data do not contradict it (the
-pseudo-measurement noise). Regressed on the true beta, r b/(2V), rudder and aileron, the
-processed Cn of the crosswind scenario gives Cnb 0.273, Cndr -0.194, Cnr -0.397 against 0.275,
--0.200, -0.356 from the truth's Cn on the same regressors (0.230, -0.165 before the wider random
-walk and the increments); the processed Cm on the true alpha, q cbar/(2V) and elevator gives Cma
--1.11, Cmde -0.93 against -1.22, -1.00 (-1.07, -0.89 before): the pitch relation restores most
-of the fast content, not all of it. The A330 climb (737 inertia with the A330's geometry; the
-gains absorb the scale), without -> with the three relations: wind speed 2.20 -> 2.47 kt,
-direction 3.19 -> 3.50 deg RMS against the recorded wind, biases within 0.0002 g of each other.
+at the elevator samples (Iyy, cbar), CN_m = a_N / (qbar S / m) the measured normal-force
+coefficient (a centred mean of ``moment_cn_window`` samples): alpha's pitching moment is
+(Cma / CNa) CN about the aerodynamic centre, and the 8-Hz accelerometer sees the gusts between
+the vane samples. The gains are states that start at 0 (no prior aerodynamic model; they absorb
+the inertia coupling through Ixz), so a relation says only that the angular accelerations follow
+the recorded controls, sideslip and rates linearly with slowly varying gains; l_0, m_0, n_0
+follow trims, flaps and thrust asymmetry. By default each relation runs where the record has its
+controls (da and dr; de). The air data enter only as inputs (zero gradient), so the relations
+never move the wind. Over each filter step the change of Q (theta . phi), with the inputs linear
+between their samples, is added to p_dot, q_dot, r_dot: the random walk is on what the relations
+leave unexplained, so it does not shrink their gains.
+
+Accuracy (bench/compat_accuracy.py, against the JSBSim truth, crosswind / microburst / calm
+scenarios with the default options; the tables and the history of the options are in
+bench/README.md): W_z 0.90 / 0.57 / 0.65 kt RMS; R^2 of Cm 0.956 / 0.898 / 0.72, Cn 0.985 /
+0.893, Cl 0.993 / 0.954. What limits it: the 1-Hz vane and the vane-bias/vertical-wind
+ambiguity (W_z), the 4-Hz attitudes with a 0.35-deg LSB and the absence of rate gyros (the
+moment coefficients; natural flights without identification inputs excite the relations less,
+issue 10); the relations carry the linear structure only as far as the data do not contradict it.
 
 Recorded wind. ``wind_speed``/``wind_from`` (computed by the air-data computer assuming zero
 sideslip) are never fed to the filter unless ``recorded_wind=True``; :func:`wind_table` compares
@@ -201,10 +164,6 @@ class CompatOptions:
             ``measurement_std["moment_l" / "moment_m" / "moment_n"]`` [rad/s^2].
         moment_cn_window: samples of the 8-Hz a_N in the centred moving mean that gives the
             pitch relation its CN_m (the accelerometer's 0.0039-g LSB and noise; 1: none).
-            Measured, Cm R^2 with 1 / 3 / 5 / 7: crosswind 0.945 / 0.956 / 0.952 / 0.945,
-            microburst 0.859 / 0.898 / 0.870 / 0.850, calm 0.71 / 0.72 / 0.73 / 0.73; on held-out
-            seeds (crosswind 5 and 11, microburst 7) 1 -> 3: 0.927 -> 0.940, 0.918 -> 0.935,
-            0.886 -> 0.914, W_z unchanged within 0.02 kt.
         std0_moment, std0_moment_damping: prior 1-sigma (mean 0) of the moment-relation
             parameters, and of the rate derivatives l_p, l_r / m_q / n_p, n_r (roll, pitch, yaw).
         q_moment, q_moment_bias: random walks of those parameters and of l_0, m_0, n_0 [1/sqrt(s)].
@@ -231,31 +190,15 @@ class CompatOptions:
             ``q_angular_acceleration`` [rad/s^2/sqrt(s)] (random walk of p_dot, q_dot, r_dot, or
             with a moment relation of its part the relation leaves unexplained; one number for
             all three or (roll, pitch, yaw); ``None`` (default): 0.05 / 0.03 / 0.05, and 0.10 /
-            0.02 / 0.10 on the axes with a relation. Without a relation the pitch level 0.03
-            against 0.05 was chosen against the truth of the three JSBSim scenarios, where it
-            beats 0.05 on each (q_dot R^2 0.74/0.39/-4.5 -> 0.76/0.62/-1.3 on
-            crosswind/microburst/calm), and held on the scenarios' later versions, not seen when
-            choosing; a first-order Gauss-Markov acceleration (tau 0.5 or 2 s) instead of the
-            random walk changed R^2 by less than 0.03, mixed in sign: not kept. With the
-            relations (crosswind scenario unless said): roll and yaw at 0.05 / 0.10 / 0.15 gave
-            n_b 0.248 / 0.268 / 0.274 (JSBSim Cnb 0.275), n_dr -0.190 / -0.203 / -0.207 (Cndr
-            -0.200), l_b -0.115 / -0.132 / -0.137 (Clb -0.150), R^2 of Cn 0.983 / 0.985 / 0.983
-            and on the microburst 0.839 / 0.893 / 0.887; pitch at 0.01 / 0.02 / 0.03 / 0.05, Cm
-            0.944 / 0.945 / 0.946 / 0.946, microburst 0.859 / 0.859 / 0.857 / 0.846, calm
-            0.79 / 0.71 / 0.60 / 0.18, m_de -0.95 / -0.957 / -0.96 / -0.965),
-            ``q_angular_acceleration_ground`` [rad/s^2/sqrt(s)] (added on the ground: the gear's
-            forces and moments at touchdown and in the rollout are in no relation; with the
-            airborne level there, the crosswind scenario's filter gated phi, V_G and psi after
-            touchdown and drifted, 8 warnings and W_z 3 kt off in the flare before it; with 1.0
-            none, and W_z 0.85 -> 0.74 kt RMS airborne, roll and yaw at 0.05),
-            ``q_velocity_ground`` [m/s/sqrt(s)] (added on the ground: the 4-Hz a_x, a_y and 8-Hz
-            a_N miss the gear's impulses between their samples; on a held-out seed of the
-            crosswind scenario, seed 5, the filter gated V_G, V_a and phi after touchdown and
-            the smoother carried a 1.1-deg vane bias back over the whole flight, W_z 3.1 kt RMS
-            airborne; with 0.3, 0.55 kt, the three scenarios unchanged within 0.01 kt),
-            ``q_wind`` [m/s/sqrt(s)] (random walk; 3 is tuned on the turbulent default JSBSim
-            scenario, about 1 suits a smooth wind), ``q_accel_bias`` [m/s^2/sqrt(s)],
-            ``q_angle_bias`` [rad/sqrt(s)], ``q_side_force`` [1/sqrt(s)].
+            0.02 / 0.10 on the axes with a relation), ``q_angular_acceleration_ground``
+            [rad/s^2/sqrt(s)] (added on the ground: the gear's forces and moments at touchdown
+            and in the rollout are in no relation), ``q_velocity_ground`` [m/s/sqrt(s)] (added on
+            the ground: the 4-Hz a_x, a_y and 8-Hz a_N miss the gear's impulses between their
+            samples; without it the filter can diverge after touchdown and the smoother carry a
+            wrong vane bias back over the flight), ``q_wind`` [m/s/sqrt(s)] (random walk; 3 suits
+            moderate turbulence, about 1 a smooth wind), ``q_accel_bias`` [m/s^2/sqrt(s)],
+            ``q_angle_bias`` [rad/sqrt(s)], ``q_side_force`` [1/sqrt(s)]. How each default was
+            chosen, with the sweeps: bench/README.md.
         std0_*: initial 1-sigma of the state groups (CY priors come from the aircraft).
         history_mb: memory for the stored forward pass [MiB] (46 kB per filter step with the 44
             states, 16 steps per second of record: 512 MiB hold about 12 minutes); the smoother

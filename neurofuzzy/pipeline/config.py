@@ -118,13 +118,15 @@ class ModelRunTemplate:
 class ModelsConfig:
     """The coefficient models: ``input_sets`` name each input list once; ``coefficients`` maps each
     coefficient to the name of its input set; ``kinds`` the model kinds trained for each
-    (``flm``, ``ffnn``); ``rows``: the boolean processed-table column selecting the modelled rows."""
+    (``flm``, ``ffnn``); ``rows``: the boolean processed-table column selecting the modelled rows
+    (``model_row``: airborne, and clear of the spikes and stuck stretches the quality screening
+    found)."""
 
     input_sets: dict[str, list[str]] = field(default_factory=lambda: {"eq1": list(_EQ1), "eq2": list(_EQ2)})
     coefficients: dict[str, str] = field(
         default_factory=lambda: {"Cx": "eq1", "CN": "eq1", "Cm": "eq1", "Cy": "eq2", "Cl": "eq2", "Cn": "eq2"})
     kinds: tuple[Literal["flm", "ffnn"], ...] = ("flm", "ffnn")
-    rows: str = "airborne"
+    rows: str = "model_row"
     flm: ModelRunTemplate = field(default_factory=_flm_template)
     ffnn: ModelRunTemplate = field(default_factory=_ffnn_template)
 

@@ -366,16 +366,18 @@ def windshear_stage(state: pd.DataFrame, config: WindshearConfig | None = None,
 
 
 def analysis_stage(processed: pd.DataFrame, models: ModelsStage, aircraft: Aircraft,
-                   config=None, truth: Truth | None = None) -> ModelAnalysis:
+                   config=None, truth: Truth | None = None, *, rows: str = "model_row") -> ModelAnalysis:
     """The section-VI analyses (:func:`~neurofuzzy.analysis.section6.analyse_models`) of the
-    ensembles, with the true set-point derivatives where the truth provides them."""
+    ensembles, with the true set-point derivatives where the truth provides them; ``rows`` the
+    models' training rows (``models.rows`` of the config)."""
     truth_points = None
     if truth is not None and truth.set_point_derivatives is not None:
         overrides = {} if config is None else config.set_point_overrides
         set_points = set_point_conditions(processed, overrides=overrides)
         truth_points = set_point_truth(set_points, truth.set_point_derivatives(
             set_points.drop(columns=["condition", "sweep"])))
-    return analyse_models(processed, models.ensembles, aircraft=aircraft, truth=truth_points, config=config)
+    return analyse_models(processed, models.ensembles, aircraft=aircraft, truth=truth_points, config=config,
+                          rows=rows)
 
 
 def write_processing(out: str | Path, record: RecordStage, compat: CompatStage,
@@ -509,7 +511,8 @@ def analyse(
                                   f"(threshold {config.windshear.threshold}); "
                                   f"{windshear.diagnostics['exceedances']} exceedance(s)")
         with stage("analysis", "section-VI analyses: derivatives, oscillation, ground effect, hysteresis"):
-            analysis = analysis_stage(coefficients.processed, models, record.aircraft, config.analysis, truth)
+            analysis = analysis_stage(coefficients.processed, models, record.aircraft, config.analysis, truth,
+                                      rows=config.models.rows)
         with stage("report", "figures and report"):
             report = report_stage(run_dir, record, compat, coefficients, models, windshear, analysis, config, truth,
                                   process_figures)
