@@ -25,57 +25,28 @@ spool samples, and between them from the axial force equation
 
 Rows. By default the table has one row per sample of the accelerometer a_x (inside the state's
 span): the specific forces carry broadband (turbulence) content that interpolation between their
-4 Hz samples would smear (default scenario, R^2 against the truth: Cy 0.81 and CN 0.88 on the
-state's rows, half a sample from the accelerometer's, against 0.98 and 0.93 at its samples),
-whereas the smoothed state is interpolated to those times with little loss (PCHIP; heading
-unwrapped). ``row_times="state"`` keeps the state's rows instead. Rows are produced where every
-channel the coefficients need has data: at the record's ends a 1-Hz or 4-s channel (air data,
-engines) starts later and ends earlier than the accelerometers, and those edge rows are left out
-with a DataWarning that gives the span; a gap inside the record stays as rows with NaN (warned).
+4-Hz samples would smear, whereas the smoothed state is interpolated to those times with little
+loss (PCHIP; heading unwrapped). ``row_times="state"`` keeps the state's rows instead. Rows are
+produced where every channel the coefficients need has data: at the record's ends a 1-Hz or 4-s
+channel (air data, engines) starts later and ends earlier than the accelerometers, and those edge
+rows are left out with a DataWarning that gives the span; a gap inside the record stays as rows
+with NaN (warned).
 
 Accuracy and what limits it (bench/compat_accuracy.py, R^2 of the airborne rows against the
-JSBSim truth; crosswind / microburst scenarios, default options of the compatibility check):
-- Cx 0.967 / 0.983, Cl 0.993 / 0.954, Cm 0.956 / 0.898, Cn 0.985 / 0.893 (Cy 0.99 / 0.88, CN
-  0.98 / 0.99) with the state at 8 Hz, the normal-force relation, the three moment relations
-  and the axial-force thrust (the defaults for the 737). On the calm scenario the lateral truth
-  is nearly constant and its R^2 means nothing; Cm there is 0.72 (a pitching moment that
-  hardly varies, against the smoother's noise). On held-out turbulence seeds (``bench/compat_accuracy.py --seed 5``) Cm is 0.940 /
-  0.923 and Cx 0.942 / 0.991: the crosswind's Cm and Cx fall just short of 0.95 there.
-- The moments are limited by the angular accelerations (R^2 p_dot 0.98 / 0.91, q_dot 0.96 /
-  0.88, r_dot 0.96 / 0.81): no rate gyro is recorded, so they come from the 4-Hz pitch and roll
-  attitudes (0.35 deg LSB) and the 1-Hz heading, from a_y (side-force relation) and the 8-Hz a_N
-  through the velocity kinematics, and from the moment relations in the 4-Hz controls
-  (:mod:`neurofuzzy.flight.compat`, "Moment relation": Cl 0.95 / 0.85, Cm 0.89 / 0.71 and Cn
-  0.85 / 0.62 without them). With the truth's angular accelerations (at the state's rows) Cl,
-  Cm, Cn reach 1.00 on both. Against the truth low-passed to the record's 2-Hz Nyquist band
-  (``coefficient_r2(truth_bandwidth=2)``) the loss lies mostly inside the band the record covers.
-- Pitch: q_dot rests on the 4-Hz pitch attitude (the vane and airspeed are 1 Hz) and on the
-  pitch relation in the elevator and the 8-Hz measured CN. Fitted to the true q_dot by least
-  squares at the elevator samples, a linear model in alpha, q and the elevator with the true
-  alpha and q explains 0.97 / 0.82 of it (0.96 / 0.74 with the measured CN for alpha, the
-  relation's regressors); with alpha and alpha_dot added to CN 0.99 on the crosswind. The record
-  holds neither well enough: the filter's alpha is 0.32 deg RMS off, and alpha_dot from the
-  differenced a_N correlates 0.34 with the true one (as a regressor it changed nothing). The
-  3-sample mean of the measured CN (``moment_cn_window``) takes the accelerometer's LSB and
-  noise out of the relation: Cm 0.945 -> 0.956 on the crosswind.
-- Rows: the state is interpolated (PCHIP) from its 4-Hz rows to the accelerometer samples half a
-  sample away; with ``reconstruct(..., output_rate=8)`` every a_x sample is a smoothed row and
-  Cl 0.98 / 0.93, Cn 0.96 / 0.85 (Cm unchanged).
-- What would improve them further: recorded body rates (rate gyros at 8 Hz or more; the most
-  effective remedy); attitudes at 8 Hz or with a finer LSB; the angle of attack at 4 Hz or more.
-  Tried and not kept: Savitzky-Golay derivatives of the smoothed p, q, r (5-13 samples at 4 Hz)
-  instead of the smoother's own p_dot, q_dot, r_dot smooth them further, no new information
-  (p_dot, r_dot within +-0.02 at the best window and worse at longer ones, q_dot up to +0.05 on
-  the microburst, as a lower pitch process noise gives); a first-order Gauss-Markov acceleration
-  model (:class:`~neurofuzzy.flight.compat.CompatOptions`).
-- Cx: the thrust. N2 is recorded every 4 s per engine (the two engines' samples 0.5 s apart, then
-  a 3.5-s gap) and the throttle is not recorded. With the true thrust Cx is 0.97 / 0.99 / 0.80
-  (crosswind / microburst / calm); from the interpolated N2 alone 0.91 / 0.97 / 0.56 (thrust RMS
-  error 2.2 / 1.4 / 1.3 kN; PCHIP, linear, Akima and a cubic spline differ by a few hundred N
-  with no order that holds on all three scenarios). The axial-force smoother
-  (:mod:`neurofuzzy.flight.axial_thrust`) brings the thrust error to 1.2 / 1.0 / 0.8 kN and Cx to
-  0.966 / 0.983 / 0.734; its ``thrust_std`` covers 83 / 85 / 98 % of the errors within 2 sigma
-  (95 % if it were exact: the linear Cx model's misfit is not white). ``axial_thrust=None``
+JSBSim truth, crosswind / microburst scenarios with the default options; the tables and the
+history of the options are in bench/README.md):
+- Cx 0.967 / 0.983, Cy 0.99 / 0.88, CN 0.98 / 0.99, Cl 0.993 / 0.954, Cm 0.956 / 0.898, Cn
+  0.985 / 0.893. On turbulence seeds the options were not chosen on, Cm and Cx are about 0.94.
+- The moments are limited by the angular accelerations: no rate gyro is recorded, so they come
+  from the 4-Hz pitch and roll attitudes (0.35-deg LSB) and the 1-Hz heading, from a_y and the
+  8-Hz a_N through the velocity kinematics, and from the moment relations in the 4-Hz controls
+  (:mod:`neurofuzzy.flight.compat`). With the truth's angular accelerations Cl, Cm, Cn reach 1.00.
+  What would improve them: recorded body rates (rate gyros at 8 Hz or more, the most effective);
+  attitudes at 8 Hz or with a finer LSB; the angle of attack at 4 Hz or more.
+- Cx is limited by the thrust: the spool speed is recorded every 4 s per engine and the throttle
+  not at all. Between the spool samples the thrust comes from the axial force equation
+  (:mod:`neurofuzzy.flight.axial_thrust`; ``thrust_std`` its 1-sigma, which covers 83-98 % of the
+  errors within 2 sigma: the linear Cx model's misfit is not white). ``axial_thrust=None``
   keeps the interpolated spool speeds.
 
 Air data:
