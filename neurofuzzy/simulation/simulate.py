@@ -31,10 +31,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from neurofuzzy._paths import CONFIG_DIR
-from neurofuzzy.config import ConfigError, from_mapping
+from neurofuzzy.config import ConfigError, from_mapping, read_yaml
 from neurofuzzy.flight.aircraft import load_aircraft
 from neurofuzzy.flight.frames import ned_to_body, runway_components
 from neurofuzzy.simulation.jsbsim_root import flap_angle, flap_norm, open_fdm, surface_gearing
@@ -155,8 +154,7 @@ def load_scenario(path_or_dict: str | Path | dict | Scenario) -> Scenario:
         if not path.is_file():
             builtin = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
             raise FileNotFoundError(f"scenario {path_or_dict!s} not found (built-in scenarios: {builtin})")
-        with path.open() as fh:
-            raw = yaml.safe_load(fh)
+        raw = read_yaml(path, "scenario")
         source = str(path)
     else:
         raise TypeError(f"scenario must be a path, a mapping or a Scenario, got {type(path_or_dict).__name__}")
