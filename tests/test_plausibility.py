@@ -62,6 +62,8 @@ def test_valid_simulated_record_has_no_finding(short_final):
     ran = [c for c, outcome in report.checks.items() if outcome == "ok"]
     # the project's own record has everything but a Mach channel
     assert set(ran) == set(CHECKS) - {"mach_vs_airspeed"}
+    assert report.statistics["airspeed_vs_flight_path"]["best_unit_misfit_deg"] > \
+        1.4 * report.statistics["airspeed_vs_flight_path"]["misfit_deg"]
     assert report.statistics["airspeed_vs_ground_speed"]["fitted_scale"] == pytest.approx(1.0, abs=0.02)
     enforce_plausibility(report)  # neither raises nor warns
     with warnings.catch_warnings():
@@ -105,24 +107,48 @@ def test_valid_scenarios_have_no_finding(scenario):
 
 def test_cas_in_mps_mapped_as_kt_is_certain(short_final):
     report = check_plausibility(_read(mutants.cas_in_mps(short_final)))
-    finding = _only(report)
-    assert (finding.channel, finding.check) == ("V_a", "airspeed_vs_ground_speed")
-    assert finding.cause == "CAS looks like m/s mapped as kt: x1.944"
+    assert [(f.channel, f.check, f.severity) for f in report.findings] == [
+        ("V_a", "airspeed_vs_ground_speed", "certain"), ("V_a", "airspeed_vs_flight_path", "certain")]
+    finding, path = report.findings
+    assert finding.cause == path.cause == "CAS looks like m/s mapped as kt: x1.944"
     assert finding.evidence["fitted_scale"] == pytest.approx(1.0 / KNOT, rel=0.05)
     # the recorded wind is missed by about the airspeed's error (150 kt CAS - 77 kt)
     assert 60.0 < finding.evidence["misfit_recorded_wind_kt"] < 90.0
     assert finding.evidence["misfit_at_fitted_scale_kt"] < 8.0
+    assert path.evidence["flight_path_misfit_deg_scaled"] < 1.0
+    assert path.evidence["flight_path_misfit_deg_as_recorded"] > 3.0 * path.evidence["flight_path_misfit_deg_scaled"]
     with pytest.raises(ValueError, match=r"V_a: airspeed_vs_ground_speed \(.*\); likely cause: CAS looks like "
                                          r"m/s mapped as kt: x1\.944"):
         enforce_plausibility(report)
 
 
+def test_cas_in_mps_without_a_recorded_wind(short_final):
+    """No recorded wind: the 40-kt wind the wrong CAS implies is under the bound, but the descent
+    along the attitudes' flight path wants twice the airspeed."""
+    record = _read(mutants.cas_in_mps(short_final))
+    del record.channels["wind_speed"], record.channels["wind_from"]
+    report = check_plausibility(record)
+    assert [(f.check, f.severity, f.cause) for f in report.findings] == [
+        ("airspeed_vs_flight_path", "certain", "CAS looks like m/s mapped as kt: x1.944")]
+    assert report.statistics["airspeed_vs_ground_speed"]["median_wind_m_s"] < wind_bound(0.0)
+
+
+def test_a330_ias_as_mps_without_a_recorded_wind_exceeds_the_wind_bound(a330):
+    record = _read(a330, mutants.mapping_with_unit("a330", "V_a", "m/s"))
+    del record.channels["wind_speed"], record.channels["wind_from"]
+    wind = [f for f in check_plausibility(record).findings if f.check == "airspeed_vs_ground_speed"]
+    assert len(wind) == 1 and wind[0].severity == "certain"
+    assert wind[0].cause == "CAS looks like kt mapped as m/s: x0.5144"
+    assert wind[0].evidence["median_wind_kt"] > 1.5 * wind[0].evidence["wind_bound_kt"]
+
+
 def test_a330_ias_mapped_as_mps_is_certain_from_wind_and_mach(a330):
     report = check_plausibility(_read(a330, mutants.mapping_with_unit("a330", "V_a", "m/s")))
     assert [(f.channel, f.check, f.severity) for f in report.findings] == [
-        ("V_a", "airspeed_vs_ground_speed", "certain"), ("V_a", "mach_vs_airspeed", "certain")]
-    wind, mach = report.findings
-    assert wind.cause == mach.cause == "CAS looks like kt mapped as m/s: x0.5144"
+        ("V_a", "airspeed_vs_ground_speed", "certain"), ("V_a", "mach_vs_airspeed", "certain"),
+        ("V_a", "airspeed_vs_flight_path", "certain")]
+    wind, mach, path = report.findings
+    assert wind.cause == mach.cause == path.cause == "CAS looks like kt mapped as m/s: x0.5144"
     # the issue's numbers: a 258-kt wind, Mach 0.84 from the airspeed against the file's 0.44
     assert 240.0 < wind.evidence["median_wind_kt"] < 280.0
     assert mach.evidence["median_mach_from_V_a"] == pytest.approx(0.84, abs=0.03)

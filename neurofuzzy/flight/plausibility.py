@@ -22,6 +22,9 @@ scale (unit) as the hypothesis under test:
   a slope of -1 is a sign error.
 - ``radio_height_vs_glide_path``: the radio height against the integrated vertical speed below
   ``h_radio_max`` (flat terrain under the path), fitted with an offset.
+- ``airspeed_vs_flight_path``: the vertical speed against the airspeed along the flight path of
+  the attitudes, hdot = V_a sin(gamma), with V_a scaled by each speed-unit ratio (where the record
+  climbs or descends at 1.5 deg or more): a test of the airspeed's unit that needs no wind.
 - ``attitude_vs_flight_path``: the pitch attitude and the vane against the flight-path angle
   gamma = asin(hdot / V_a): sin gamma = cos alpha sin theta - sin alpha cos theta cos phi (zero
   sideslip and vertical wind; Etkin & Reid sec. 4.4), tried with theta and alpha each as recorded
@@ -41,7 +44,9 @@ slope within 0.3 of 1 [0.99]; the median flight-path misfit is 0.14-0.60 deg as 
 5.8 deg or more with theta or alpha x57.3, and a finding needs the alternative to cut it by 1.5
 (certain: by 3, or with the channel within +-0.3 deg over the whole airborne record); the turn's
 bank over the recorded roll attitude within 1/3..3 [0.94-0.99] where the record turns at a
-10-deg bank for 10 s.
+10-deg bank for 10 s; the flight-path misfit with the airspeed scaled by a unit ratio (from the mapped unit)
+at least 1.68 times that as recorded [the short-final scenario], and a finding needs the ratio
+to cut it by 2.5 (a CAS in m/s read as kt: by 3.4 to 20).
 
 :func:`check_plausibility` returns the findings (it never raises on a finding);
 :func:`enforce_plausibility` raises one ``ValueError`` naming every certain finding and warns a
@@ -78,7 +83,7 @@ __all__ = [
 SEVERITIES = ("certain", "suspect")
 CHECKS = (
     "airspeed_vs_ground_speed", "mach_vs_airspeed", "ground_speed_vs_position", "hdot_vs_altitude_rate",
-    "radio_height_vs_glide_path", "attitude_vs_flight_path",
+    "radio_height_vs_glide_path", "attitude_vs_flight_path", "airspeed_vs_flight_path",
 )
 _H_RADIO_MAX = 750.0  # m: above it the radio height follows the terrain (compat's h_radio_max)
 _MIN_AIRSPEED = 30.0  # m/s: slower samples (taxi, stop) are not compared
@@ -293,6 +298,7 @@ def check_plausibility(record, aircraft=None) -> PlausibilityReport:
         ("hdot_vs_altitude_rate", _hdot_vs_altitude_rate),
         ("radio_height_vs_glide_path", _radio_height_vs_glide_path),
         ("attitude_vs_flight_path", _attitude_vs_flight_path),
+        ("airspeed_vs_flight_path", _airspeed_vs_flight_path),
     ):
         outcome = check(record, gear_height, context)
         if isinstance(outcome, str):
@@ -403,11 +409,7 @@ def _airspeed_vs_ground_speed(record, gear_height, context):
     _stat(context, "airspeed_vs_ground_speed", median_wind_m_s=median_wind, wind_bound_m_s=bound)
     if median_wind <= bound:
         return []
-    candidates = []
-    for s in sorted({round(_factor(a) / _factor(b), 6) for a in ("m/s", "kt", "km/h", "ft/s")
-                     for b in ("m/s", "kt", "km/h", "ft/s") if a != b}):
-        candidates.append((float(np.median(np.hypot(*wind(s)))), s))
-    m_best, s_best = min(candidates)
+    m_best, s_best = min((float(np.median(np.hypot(*wind(r)))), r) for r in _speed_ratios(record))
     evidence.update(best_unit_scale=s_best, median_wind_at_best_kt=m_best / KNOT)
     context["airspeed_scale"] = s_best
     cause = _unit_cause(record, "V_a", s_best, label) if label == "V_a" else _cas_cause(record, s_best)
@@ -415,6 +417,17 @@ def _airspeed_vs_ground_speed(record, gear_height, context):
     return [PlausibilityFinding("V_a", "airspeed_vs_ground_speed", evidence,
                                 cause or "airspeed or ground speed scale (no unit explains it)",
                                 "certain" if certain else "suspect")]
+
+
+def _speed_ratios(record) -> list[float]:
+    """Scales (true / read) of an airspeed recorded in another speed unit (m/s, kt, km/h, ft/s)
+    than the one its mapping names (all pairs where the mapping's unit is not known), those at
+    least 30 % from 1 (ft/s against km/h, 1.097, is within any check's error)."""
+    speeds = ("m/s", "kt", "km/h", "ft/s")
+    mapped = _mapped_unit(record, "V_a")
+    read_units = [mapped] if mapped in speeds else speeds
+    ratios = {round(_factor(a) / _factor(b), 9) for a in speeds for b in read_units if a != b}
+    return sorted(r for r in ratios if abs(math.log(r)) > math.log(1.3))
 
 
 def _cas_cause(record, scale: float) -> str | None:
@@ -599,6 +612,7 @@ def _pitch_scale(record, gear_height, context):
     _stat(context, "attitude_vs_flight_path", flight_path_misfit_deg=as_recorded * DEG_PER_RAD,
           best_other_misfit_deg=min(v for k, v in trials.items() if k != (1.0, 1.0)) * DEG_PER_RAD)
     findings = []
+    context["attitude_scaled"] = (s_theta, s_alpha) != (1.0, 1.0) and best < as_recorded / 1.5
     for name, scale, values in (("theta", s_theta, theta), ("alpha", s_alpha, alpha)):
         small = float(np.max(np.abs(values))) < _SMALL_ANGLE
         evidence = {"max_abs_deg_as_recorded": float(np.max(np.abs(values))) * DEG_PER_RAD,
@@ -642,3 +656,44 @@ def _roll_scale(record, gear_height, context):
     return [PlausibilityFinding("phi", "attitude_vs_flight_path", evidence,
                                 cause or f"phi scale x{scale:.3g}, or a sideslipping (uncoordinated) turn",
                                 "certain" if cause else "suspect")]
+
+
+def _airspeed_vs_flight_path(record, gear_height, context):
+    """The airspeed against the climb or descent: hdot = V_a sin(gamma_a), gamma_a from the
+    attitudes and the vane (zero sideslip and vertical wind), tried with the airspeed channel
+    scaled by each speed-unit ratio; independent of the ground speed and the recorded wind."""
+    if not _has(record, "theta", "alpha", "hdot", "V_a"):
+        return "skipped: needs theta, alpha, hdot, V_a"
+    if context.get("attitude_scaled"):
+        return "skipped: the attitudes' own scale is off (attitude_vs_flight_path)"
+    t = _samples(record, "alpha")[0]
+    theta, alpha, hdot, va = (_at(record, n, t) for n in ("theta", "alpha", "hdot", "V_a"))
+    phi = _at(record, "phi", t) if _has(record, "phi") else np.zeros(len(t))
+    use = np.isfinite(theta + alpha + phi + hdot + va) & (va > _MIN_AIRSPEED) & _airborne(record, t, gear_height)
+    if use.sum() < 30:
+        return "skipped: fewer than 30 airborne samples"
+    t, theta, alpha, phi, hdot = (a[use] for a in (t, theta, alpha, phi, hdot))
+    # sin gamma_a = cos alpha sin theta - sin alpha cos theta cos phi
+    gamma = np.arcsin(np.clip(np.cos(alpha) * np.sin(theta) - np.sin(alpha) * np.cos(theta) * np.cos(phi), -1, 1))
+    if np.median(np.abs(gamma)) < 1.5 * RAD_PER_DEG:
+        return "skipped: level flight (median flight-path angle below 1.5 deg)"
+    airspeed, label = _air_speed_hypothesis(record, t)
+
+    def misfit(scale):
+        return float(np.median(np.abs(np.arcsin(np.clip(hdot / airspeed(scale), -1.0, 1.0)) - gamma)))
+
+    as_recorded = misfit(1.0)
+    best, scale = min((misfit(r), r) for r in _speed_ratios(record))
+    _stat(context, "airspeed_vs_flight_path", misfit_deg=as_recorded * DEG_PER_RAD,
+          best_unit_misfit_deg=best * DEG_PER_RAD, best_unit_scale=scale)
+    if best >= as_recorded / 2.5:
+        return []
+    evidence = {"flight_path_misfit_deg_as_recorded": as_recorded * DEG_PER_RAD,
+                "flight_path_misfit_deg_scaled": best * DEG_PER_RAD, "scale": scale}
+    cause = _cas_cause(record, scale) if label == "CAS" else _unit_cause(record, "V_a", scale)
+    # the wind triangle with the recorded wind is the stronger test: where it found the scale
+    # right, this is the vane or a vertical wind
+    contradicted = abs(context.get("airspeed_scale", scale) - 1.0) <= 0.2
+    certain = cause is not None and best < as_recorded / 3.0 and best < RAD_PER_DEG and not contradicted
+    return [PlausibilityFinding("V_a", "airspeed_vs_flight_path", evidence,
+                                cause or f"{label} scale x{scale:.4g}", "certain" if certain else "suspect")]
