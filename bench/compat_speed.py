@@ -23,6 +23,7 @@ import argparse
 import math
 import time
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -37,7 +38,7 @@ from neurofuzzy.flight.aircraft import load_aircraft
 from neurofuzzy.flight.coefficients import extract_coefficients
 from neurofuzzy.flight.fdr import read_fdr
 from neurofuzzy.simulation.simulate import simulate
-from neurofuzzy.flight.smoother import rts_smoother
+from neurofuzzy.flight.smoother import rts_smooth, rts_smoother
 
 
 class _KinematicEKF(ExtendedKalmanFilter):
@@ -52,7 +53,7 @@ class _KinematicEKF(ExtendedKalmanFilter):
 
 
 def _filterpy_run(prep, opts):
-    """Forward pass with filterpy; returns a compat._FilterRun for the RTS smoother."""
+    """Forward pass with filterpy; returns its arrays for the RTS smoother (rts_smoother)."""
     x0, P0, steps, accel, g, q, events, step_of_event, R = prep
     n, K = len(x0), len(steps)
     ekf = _KinematicEKF(n)
@@ -89,7 +90,7 @@ def _filterpy_run(prep, opts):
 
             ekf.update(events.value[j], jac, hx, R=np.diag(R[chans]), residual=residual)
         x_filt[k], P_filt[k] = ekf.x, ekf.P
-    return compat._FilterRun(x_filt, P_filt, x_pred, P_pred, Phis, [], [])
+    return SimpleNamespace(x_filt=x_filt, P_filt=P_filt, x_pred=x_pred, P_pred=P_pred, Phi=Phis)
 
 
 def _prepare(record, opts):
@@ -142,7 +143,7 @@ def main(argv=None) -> int:
 
         def ours():
             run = compat._forward(x0, P0, steps, accel, g, np.repeat(q[None, :], len(steps), axis=0), events, step_of_event, R, opts, {})
-            rts_smoother(run.x_filt, run.P_filt, run.x_pred, run.P_pred, run.Phi, out_idx)
+            rts_smooth(run.history, out_idx)
 
         def reference():
             run = _filterpy_run(prep, opts)
