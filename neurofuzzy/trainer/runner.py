@@ -411,10 +411,13 @@ def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, stat
     if state is not None:
         expected = {k: tuple(v.shape) for k, v in model.state_dict().items()}
         saved = {k: tuple(v.shape) for k, v in state["model"].items()}
-        if saved != expected:
+        differ = [k for k in sorted(set(saved) | set(expected)) if saved.get(k) != expected.get(k)]
+        if differ:
+            shown = ", ".join(f"{k} {saved.get(k)} -> {expected.get(k)}" for k in differ[:4])
             raise ConfigError(
-                f"--resume {str(run_dir)!r}: the checkpoint's weights {saved} do not fit the model "
-                f"the config builds {expected}; resume with the run's own model settings"
+                f"--resume {str(run_dir)!r}: the checkpoint's weights do not fit the model the "
+                f"config builds ({shown}{', ...' if len(differ) > 4 else ''}: checkpoint -> "
+                "config); resume with the run's own model settings"
             )
     start = 0 if state is None else int(state["iteration"])
     bar = tqdm(total=f.iterations, initial=start, desc=cfg.name, unit="it", disable=not progress)
