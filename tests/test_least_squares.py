@@ -88,6 +88,55 @@ def test_chunked_and_sparse_paths_equal_the_dense_solve(monkeypatch):
     assert torch.allclose(sparse.coefficients, truth.coefficients, atol=1e-6)
 
 
+def test_banded_solve_equals_the_dense_one(monkeypatch):
+    # 2 x 5 x 4 x 3 functions on 4 of 6 inputs: P = 840; cells renumbered by decreasing count
+    # (strides 24, 6, 2, 1) are at most 33 apart, blocks of 34 * 7 = 238 parameters
+    truth, x, y = _known_tsk([2, 1, 5, 4, 1, 3], 6000)
+    y = y + 0.05 * torch.sin(9 * x[:, 2])  # not representable
+    banded = _fresh(truth)
+    fit_banded = fit_least_squares(banded, x, y, ridge=1e-8)
+    monkeypatch.setattr(least_squares, "_BANDED_MAX_FRACTION", 0.0)
+    dense = _fresh(truth)
+    fit_dense = fit_least_squares(dense, x, y, ridge=1e-8)
+    assert least_squares._band_order(banded)[1] == 33
+    with torch.no_grad():
+        assert torch.allclose(banded(x), dense(x), atol=1e-9)
+    assert fit_banded.history[0]["r2_train"] == pytest.approx(fit_dense.history[0]["r2_train"], abs=1e-12)
+
+
+def test_kernel_solve_with_fewer_samples_than_parameters_equals_the_normal_equations(monkeypatch):
+    truth, x, y = _known_tsk([4, 4, 3, 2], 300, low=0.0, high=1.0)  # 96 cells x 5 = 480 > 300
+    y = y + 0.1 * torch.sin(7 * x[:, 0])
+    x_test = truth.x_min + torch.rand(1000, 4, dtype=F64) * (truth.x_max - truth.x_min)
+    fits = {}
+    for name, limit in (("kernel", 4096), ("normal", 0)):
+        monkeypatch.setattr(least_squares, "_DUAL_MAX_SAMPLES", limit)
+        model = _fresh(truth)
+        with pytest.warns(FitWarning, match="300 samples for 480"):
+            result = fit_least_squares(model, x, y, ridge=1e-6)
+        with torch.no_grad():
+            fits[name] = (model(x), model(x_test), result.history[0])
+    (train_k, test_k, row_k), (train_n, test_n, row_n) = fits["kernel"], fits["normal"]
+    assert torch.allclose(train_k, train_n, atol=1e-8) and torch.allclose(test_k, test_n, atol=1e-6)
+    assert row_k["ridge"] == pytest.approx(row_n["ridge"], rel=1e-12)
+    assert row_k["r2_train"] == pytest.approx(row_n["r2_train"], abs=1e-10)
+
+
+def test_reported_fit_equals_the_model_output():
+    # loss and R^2 come from the solve (normal blocks or kernel residual), not a forward pass
+    for counts, n in (([3, 2, 2], 2000), ([4, 4, 3], 150)):
+        truth, x, y = _known_tsk(counts, n, low=0.0, high=1.0)
+        y = y + 0.2 * torch.cos(5 * x[:, 1])
+        model = _fresh(truth)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FitWarning)
+            row = fit_least_squares(model, x, y).history[0]
+        with torch.no_grad():
+            y_hat = model(x)
+        assert row["loss"] == pytest.approx(float(((y_hat - y) ** 2).mean()), rel=1e-8)
+        assert row["r2_train"] == pytest.approx(float(1 - ((y_hat - y) ** 2).sum() / ((y - y.mean()) ** 2).sum()), abs=1e-10)
+
+
 def test_unfired_cells_warn_by_membership_index():
     truth, x, y = _known_tsk([3, 2], 500, low=0.0, high=0.45)  # input 0 never reaches its MF 2
     model = FuzzyLogicModel(2, [3, 2], x_min=truth.x_min, x_max=truth.x_max,
