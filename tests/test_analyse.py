@@ -12,6 +12,8 @@ import pytest
 import yaml
 from conftest import A330_CLIMB
 
+import _mutants_record as _mutants
+
 from neurofuzzy.__main__ import main
 from neurofuzzy.config import ConfigError
 from neurofuzzy.pipeline.config import DEFAULT_CONFIG, PipelineConfig, config_to_dict, load_pipeline_config
@@ -93,14 +95,20 @@ def test_the_layout_keeps_the_layers_apart():
 
 
 @pytest.fixture(scope="module")
-def short_final_file(tmp_path_factory):
+def short_final(tmp_path_factory):
+    """The short final's FDR table (file layout) and the file written from it."""
     from neurofuzzy.flight.fdr import write_fdr
     from neurofuzzy.simulation import simulate
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         fdr, truth = simulate("short_final")
-    return write_fdr(fdr, tmp_path_factory.mktemp("flight") / "short_final.csv")
+    return fdr, write_fdr(fdr, tmp_path_factory.mktemp("flight") / "short_final.csv")
+
+
+@pytest.fixture(scope="module")
+def short_final_file(short_final):
+    return short_final[1]
 
 
 @pytest.fixture(scope="module")
@@ -110,6 +118,27 @@ def analysed(short_final_file, tmp_path_factory):
         warnings.simplefilter("ignore")
         status = main(["analyse", str(short_final_file), "--out", str(out), *FAST])
     return status, out
+
+
+@pytest.mark.parametrize("mutate, channel", [
+    (lambda table: _mutants.cas_in_mps(table), "V_a"),
+    (lambda table: _mutants.rad_for_deg(table, "theta_deg"), "theta"),
+])
+def test_a_unit_slip_stops_analyse_at_the_record_naming_the_channel(short_final, tmp_path, capsys, mutate,
+                                                                   channel):
+    """CAS recorded in m/s where the mapping says kt, theta in rad where it says deg: the
+    cross-checks of the record stop analyse before the filter, with one line naming the
+    channel and the likely unit slip (not a phantom wind with exit 0)."""
+    from neurofuzzy.flight.fdr import write_fdr
+
+    bad = write_fdr(mutate(short_final[0]), tmp_path / "bad.csv")
+    out = tmp_path / "run"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["analyse", str(bad), "--out", str(out), *FAST]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("analyse: ") and f"{channel}:" in err[0] and "likely cause" in err[0], err
+    assert (out / "FAILED").is_file() and not (out / "process" / "state.csv").exists()
 
 
 def test_analyse_writes_the_whole_run_folder(analysed):

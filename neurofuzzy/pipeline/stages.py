@@ -55,6 +55,7 @@ from neurofuzzy.flight.coefficients import CoefficientOptions, extract_coefficie
 from neurofuzzy.flight.compat import CompatOptions, reconstruct, wind_table
 from neurofuzzy.flight.fdr import FDRRecord, read_fdr
 from neurofuzzy.flight.figures import flight_data_figure, heading_figure, trajectory_figure
+from neurofuzzy.flight.plausibility import check_plausibility, enforce_plausibility
 from neurofuzzy.pipeline.config import (
     COEFFICIENTS,
     ModelRunTemplate,
@@ -230,10 +231,14 @@ def _plain(value):
 
 
 def read_stage(fdr: str | Path | pd.DataFrame, config: RecordConfig | None = None) -> RecordStage:
-    """Read and validate the FDR file through its mapping; load the aircraft config.
+    """Read and validate the FDR file through its mapping, load the aircraft config, and
+    cross-check the channels against each other (:mod:`neurofuzzy.flight.plausibility`).
 
     Raises: the errors of :func:`~neurofuzzy.flight.fdr.read_fdr` and
-    :func:`~neurofuzzy.flight.aircraft.load_aircraft` (ValueError, FileNotFoundError).
+    :func:`~neurofuzzy.flight.aircraft.load_aircraft` (ValueError, FileNotFoundError); ValueError
+    where channels certainly contradict each other (a unit or scale slip), naming them.
+
+    Warns: DataWarning for the findings that are suspect, not certain.
     """
     config = config or RecordConfig()
     aircraft = load_aircraft(config.aircraft)
@@ -243,8 +248,13 @@ def read_stage(fdr: str | Path | pd.DataFrame, config: RecordConfig | None = Non
                       magnetic_variation_deg=config.magnetic_variation_deg,
                       touchdown_time_s=config.touchdown_time_s,
                       allow_aircraft_mismatch=config.allow_aircraft_mismatch)
+    # the channels against each other before the filter sees them: certain findings stop here
+    plausibility = check_plausibility(record, aircraft)
+    enforce_plausibility(plausibility, source=str(record.meta.get("source", "record")))
     diagnostics = {
         "source": str(record.meta.get("source", "")),
+        "plausibility": {"checks": plausibility.checks, "statistics": plausibility.statistics,
+                         "suspect": [f.message() for f in plausibility.suspect]},
         "aircraft": aircraft.name,
         "channels": {name: {"rate_hz": ch.rate_hz, "samples": len(ch), "source": ch.source}
                      for name, ch in record.channels.items()},
