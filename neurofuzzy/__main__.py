@@ -1,4 +1,5 @@
-"""``python -m neurofuzzy COMMAND ...``: analyse, pipeline, simulate, process, report.
+"""``python -m neurofuzzy COMMAND ...``: analyse, pipeline, simulate, process, report, fleet,
+simulate-fleet.
 
 Only the chosen command's module is imported (the simulation, the filter and the models each
 pull in heavy dependencies that the others do not need).
@@ -9,7 +10,7 @@ import importlib
 import os
 import sys
 
-from neurofuzzy.commands import COMMANDS
+from neurofuzzy.commands import COMMANDS, module_name
 
 # torch's OpenMP workers spin while they wait: beside other CPU-bound jobs that starves them (a fit
 # 12 times slower); passive waiting costs little idle. Set before any command imports torch.
@@ -25,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     chosen = next((arg for arg in argv if not arg.startswith("-")), None)
     if chosen in COMMANDS:
-        module = importlib.import_module(f"neurofuzzy.commands.{chosen}")
+        module = importlib.import_module(module_name(chosen))
         module.add_parser(subparsers)
     else:
         for name, summary in COMMANDS.items():

@@ -31,7 +31,9 @@ warnings                       distinct warnings of the flight's stages
 r2_val_min, r2_val_min_model   ``analyse``: the weakest model's held-out R^2 and which it is
 run_dir, report                ``analyse``: the flight's run folder and report
 derivative_rows                ``analyse``: rows of its derivatives along the path
-seconds, worker, worker_peak_rss_mb  how the task ran (:data:`RUN_COLUMNS`: differ between runs)
+seconds, cpu_seconds           the task's wall and CPU time (the worker process's, all threads)
+worker, worker_peak_rss_mb     the worker process (host:pid) and its peak resident memory so far
+                               (:data:`RUN_COLUMNS`: these differ between runs)
 =============================  ==================================================================
 """
 
@@ -61,10 +63,10 @@ COLUMNS: dict[str, str] = {
     "plausibility_suspect": _INT, "plausibility_findings": _STRING, "warnings": _INT,
     "r2_val_min": _FLOAT, "r2_val_min_model": _STRING, "run_dir": _STRING, "report": _STRING,
     "derivative_rows": _INT,
-    "seconds": _FLOAT, "worker": _STRING, "worker_peak_rss_mb": _FLOAT,
+    "seconds": _FLOAT, "cpu_seconds": _FLOAT, "worker": _STRING, "worker_peak_rss_mb": _FLOAT,
 }
 #: Columns that say how a task ran, not what it found: they differ between runs and workers.
-RUN_COLUMNS = ("seconds", "worker", "worker_peak_rss_mb")
+RUN_COLUMNS = ("seconds", "cpu_seconds", "worker", "worker_peak_rss_mb")
 
 
 def fleet_table(rows: list[dict]) -> pd.DataFrame:

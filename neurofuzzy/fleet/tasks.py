@@ -244,7 +244,7 @@ def run_flight(spec: FlightSpec, config: PipelineConfig, stage: str = "screen", 
         raise ValueError(f'Invalid fleet stage "{stage}". Must be one of {list(STAGES)}')
     if stage == "analyse" and run_dir is None:
         raise ValueError("run_flight: the analyse stage needs the flight's run_dir")
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     tracker = _StageTracker()
     row = {"flight": spec.flight, "path": str(spec.path), "stage": stage, "status": "ok", "failed_stage": "",
            "error": "", "error_type": "",
@@ -279,6 +279,8 @@ def run_flight(spec: FlightSpec, config: PipelineConfig, stage: str = "screen", 
             row["derivative_rows"] = len(derivatives)
     row.update({
         "seconds": time.perf_counter() - started,
+        # this process's CPU time (all its threads): the task's cost on a busy machine
+        "cpu_seconds": time.process_time() - cpu_started,
         "worker": f"{socket.gethostname()}:{os.getpid()}",
         # ru_maxrss is in KiB on Linux: the worker process's peak so far
         "worker_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
