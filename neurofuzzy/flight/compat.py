@@ -840,7 +840,10 @@ def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R
                 P = P - np.outer(gain, Ph)
             P = 0.5 * (P + P.T)
             if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
-                raise _divergence(k, steps, x, P, seg.x_pred[i], beyond[0])
+                inputs = [f"{name} (dynamic pressure from V_a, controls)" for name, aux in moment_inputs.items()
+                          if np.isinf(aux[max(k - 1, 0):k + 1]).any()]
+                inputs += ["specific forces"] if not np.all(np.isfinite(accel[max(k - 1, 0):k + 1])) else []
+                raise _divergence(k, steps, x, P, seg.x_pred[i], beyond[0], inputs)
             seg.x_filt[i], seg.P_filt[i] = x, P
         return seg, x, P
 
@@ -860,22 +863,23 @@ def _forward(x0, P0, steps, accel, g, q_steps, events: _Events, step_of_event, R
     return _FilterRun(history, nis, outliers)
 
 
-def _divergence(k: int, steps, x, P, x_pred, beyond) -> FilterDivergenceError:
-    """The error of a non-finite state or covariance at step ``k``: which states, the time, and
-    the last sample accepted beyond the gate (``(channel, t, value, predicted)`` or None), the
-    usual way in: an absurd sample accepted after ``max_consecutive_gated`` gated ones."""
+def _divergence(k: int, steps, x, P, x_pred, beyond, inputs=()) -> FilterDivergenceError:
+    """The error of a non-finite state or covariance at step ``k``: which states, the time, the
+    inputs of the step that are infinite, and the last sample accepted beyond the gate
+    (``(channel, t, value, predicted)`` or None), the usual way in: an absurd sample accepted
+    after ``max_consecutive_gated`` gated ones."""
     names = km.state_names(True, True, True)[: len(x)]
     bad = [names[i] for i in range(len(x)) if not (np.isfinite(x[i]) and np.isfinite(P[i, i]))]
     shown = ", ".join(bad[:8]) + (f" and {len(bad) - 8} more" if len(bad) > 8 else "") if bad else \
         "covariance (off-diagonal)"
     where = "in the prediction from the previous step" if not np.all(np.isfinite(x_pred)) else "in the updates"
-    cause = ""
+    cause = f"; infinite inputs: {', '.join(inputs)}" if inputs else ""
     if beyond is not None:
-        cause = (f"; the last sample accepted beyond the gate: channel {beyond[0]} at t={beyond[1]:.3f} s, "
+        cause += (f"; the last sample accepted beyond the gate: channel {beyond[0]} at t={beyond[1]:.3f} s, "
                  f"{beyond[2]:.6g} against predicted {beyond[3]:.6g}")
     return FilterDivergenceError(
-        f"Kalman filter diverged at t={steps[k]:.3f} s ({where}): non-finite {shown}{cause}. Check that "
-        "channel's units and values (check_plausibility, screen_record) and the measurement_std and q_* "
+        f"Kalman filter diverged at t={steps[k]:.3f} s ({where}): non-finite {shown}{cause}. Check the "
+        "channels' units and values (check_plausibility, screen_record) and the measurement_std and q_* "
         "options against the data's noise"
     )
 
