@@ -177,6 +177,18 @@ def short_flight():
     return fdr
 
 
+@pytest.fixture(scope="module")
+def scheduler():
+    """One single-worker cluster for the module's runs (``run_fleet(scheduler=...)``, as
+    ``--scheduler`` does): its worker starts once and keeps its imports."""
+    from distributed import LocalCluster
+
+    from neurofuzzy.fleet.run import WORKER_ENV
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, env=dict(WORKER_ENV), dashboard_address=None) as cluster:
+        yield cluster.scheduler_address
+
+
 def _folder(root, fdr, names):
     from neurofuzzy.flight.fdr import write_fdr
 
@@ -190,7 +202,7 @@ def _comparable(table):
     return table.drop(columns=list(RUN_COLUMNS))
 
 
-def test_a_corrupt_file_is_reported_and_the_rest_complete_and_a_rerun_resumes(tmp_path, short_flight):
+def test_a_corrupt_file_is_reported_and_the_rest_complete_and_a_rerun_resumes(tmp_path, short_flight, scheduler):
     """One folder: two good copies of a flight and a truncated file. Interrupted after the
     first stored result, the rerun runs only the flights not stored; a third run runs nothing;
     a changed file, then a changed config, are redone."""
@@ -205,7 +217,7 @@ def test_a_corrupt_file_is_reported_and_the_rest_complete_and_a_rerun_resumes(tm
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_fleet(flights, out=out, n_workers=1, dashboard_address=None, on_result=interrupt)
+        run_fleet(flights, out=out, scheduler=scheduler, on_result=interrupt)
     assert len(seen) == 1
     first = result_path(out, seen[0], "screen")
     stamp = first.stat().st_mtime_ns
@@ -213,7 +225,7 @@ def test_a_corrupt_file_is_reported_and_the_rest_complete_and_a_rerun_resumes(tm
     assert read_table(out / "fleet_screen.parquet")["flight"].tolist() == seen
     assert "not run yet" in (out / "report_screen.md").read_text()
 
-    again = run_fleet(flights, out=out, n_workers=1, dashboard_address=None)
+    again = run_fleet(flights, out=out, scheduler=scheduler)
     assert again.skipped == seen and sorted(again.ran) == sorted({"A", "B", "C"} - set(seen))
     assert first.stat().st_mtime_ns == stamp
     table = again.table.set_index("flight")
@@ -227,15 +239,15 @@ def test_a_corrupt_file_is_reported_and_the_rest_complete_and_a_rerun_resumes(tm
     report = (out / "report_screen.md").read_text()
     assert "## Failed flights" in report and "| C |" in report and "not run yet" not in report
 
-    assert run_fleet(flights, out=out, n_workers=1, dashboard_address=None).ran == []
+    assert run_fleet(flights, out=out, scheduler=scheduler).ran == []
     # a changed file is redone, and so is every flight under a changed config (but the failed
     # flight only with retry_failed)
     fdr = short_flight.copy()
     fdr.attrs = {**short_flight.attrs, "note": "re-decoded"}
     _folder(source, fdr, ["B"])
-    assert run_fleet(flights, out=out, n_workers=1, dashboard_address=None).ran == ["B"]
+    assert run_fleet(flights, out=out, scheduler=scheduler).ran == ["B"]
     config = load_pipeline_config(None, ["windshear.threshold=0.05"])
-    changed = run_fleet(flights, config, out=out, n_workers=1, dashboard_address=None)
+    changed = run_fleet(flights, config, out=out, scheduler=scheduler)
     assert sorted(changed.ran) == ["A", "B", "C"]
     assert (changed.table.set_index("flight").loc[["A", "B"], "F_bar_threshold"] == 0.05).all()
 
