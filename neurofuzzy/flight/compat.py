@@ -90,19 +90,18 @@ from neurofuzzy.flight.quality import QualityReport, screen_record
 from neurofuzzy.flight.resample import resample, uniform_grid
 from neurofuzzy.flight.smoother import ForwardHistory, ForwardSegment, filtered_pass, rts_smooth
 from neurofuzzy.flight.trajectory import gps_positions, trajectory_vs_gps
-from neurofuzzy.flight.units import KNOT
+from neurofuzzy.flight.units import KNOT, RAD_PER_DEG
 
 __all__ = ["CompatOptions", "reconstruct", "wind_table", "MANDATORY", "STATE_COLUMNS"]
 
-_DEG = math.pi / 180.0
 
 # Channels the filter cannot run without (inputs and the kinematic measurements).
 MANDATORY = ("a_x", "a_y", "a_N", "theta", "phi", "psi", "V_G", "drift", "hdot", "alpha", "V_a")
 
 # Default 1-sigma measurement noise, SI (quantisation, sensor noise, small timing errors).
 _MEASUREMENT_STD = {
-    "theta": 0.2 * _DEG, "phi": 0.2 * _DEG, "psi": 0.3 * _DEG, "V_G": 0.5, "drift": 0.3 * _DEG,
-    "hdot": 0.3, "alpha": 0.3 * _DEG, "V_a": 0.5, "h_radio": 1.0, "V_N": 0.3, "V_E": 0.3,
+    "theta": 0.2 * RAD_PER_DEG, "phi": 0.2 * RAD_PER_DEG, "psi": 0.3 * RAD_PER_DEG, "V_G": 0.5, "drift": 0.3 * RAD_PER_DEG,
+    "hdot": 0.3, "alpha": 0.3 * RAD_PER_DEG, "V_a": 0.5, "h_radio": 1.0, "V_N": 0.3, "V_E": 0.3,
     "x_N": 5.0, "y_E": 5.0, "a_y": 0.05, "a_N": 0.1, "W_N": 1.0, "W_E": 1.0,
     "moment_l": 0.005, "moment_m": 0.005, "moment_n": 0.005,
 }
@@ -245,15 +244,15 @@ class CompatOptions:
     q_side_force: float = 1e-5
     q_normal_force: float = 0.01
     std0_velocity: float = 2.0
-    std0_angle: float = 2.0 * _DEG
+    std0_angle: float = 2.0 * RAD_PER_DEG
     std0_height: float = 10.0
     std0_position: float = 50.0
-    std0_rate: float = 3.0 * _DEG
-    std0_rate_dot: float = 3.0 * _DEG
+    std0_rate: float = 3.0 * RAD_PER_DEG
+    std0_rate_dot: float = 3.0 * RAD_PER_DEG
     std0_wind: float = 10.0
     std0_accel_bias: float = 0.02 * G0
-    std0_alpha_bias: float = 1.0 * _DEG
-    std0_heading_bias: float = 3.0 * _DEG
+    std0_alpha_bias: float = 1.0 * RAD_PER_DEG
+    std0_heading_bias: float = 3.0 * RAD_PER_DEG
     history_mb: float = 512.0
 
     def __post_init__(self):
@@ -918,7 +917,7 @@ def _runway_heading(opts: CompatOptions, record, v_n: np.ndarray, v_e: np.ndarra
     heading = float(np.mod(math.atan2(np.sum(v_e / np.hypot(v_n, v_e)), np.sum(v_n / np.hypot(v_n, v_e))), 2 * math.pi))
     warnings.warn(
         f"runway heading unknown (no option runway_heading, no record.meta['runway_heading']); "
-        f"W_x, W_y are along/across the mean ground track {heading / _DEG:.1f} deg",
+        f"W_x, W_y are along/across the mean ground track {heading / RAD_PER_DEG:.1f} deg",
         DataWarning, stacklevel=3,
     )
     return heading, "mean ground track"
@@ -1127,7 +1126,7 @@ def _observability_summary(state, covariance, airborne, side_force: bool, opts: 
     summary = {
         "median": float(np.median(obs)), "min": float(obs.min()),
         "threshold": opts.observability_threshold, "side_force": side_force,
-        "heading_range_deg": float((psi.max() - psi.min()) / _DEG),
+        "heading_range_deg": float((psi.max() - psi.min()) / RAD_PER_DEG),
         "b_alpha_W_D_correlation": float(corr),
     }
     summary["separable"] = summary["median"] >= opts.observability_threshold
@@ -1195,6 +1194,6 @@ def wind_table(state: pd.DataFrame, record, times_before_touchdown=_TABLE2_TIMES
     return pd.DataFrame({
         "t_rel": rel, "t": t,
         "WS_fdr_kt": recorded("wind_speed") / KNOT, "WS_est_kt": speed / KNOT,
-        "WD_fdr_deg": np.mod(recorded("wind_from"), 2 * math.pi) / _DEG, "WD_est_deg": frm / _DEG,
+        "WD_fdr_deg": np.mod(recorded("wind_from"), 2 * math.pi) / RAD_PER_DEG, "WD_est_deg": frm / RAD_PER_DEG,
         "Wx_est_kt": w_x / KNOT, "Wy_est_kt": w_y / KNOT,
     })

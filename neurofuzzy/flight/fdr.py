@@ -35,7 +35,7 @@ import io
 import json
 import math
 import warnings
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Mapping
 
@@ -46,6 +46,7 @@ from neurofuzzy._paths import CONFIG_DIR
 from neurofuzzy.config import ConfigError, from_mapping, read_yaml
 from neurofuzzy.errors import DataWarning
 from neurofuzzy.flight import units
+from neurofuzzy.flight.units import G0, RAD_PER_DEG
 from neurofuzzy.flight.aircraft import check_aircraft_type, load_aircraft
 from neurofuzzy.flight.atmosphere import speed_of_sound, tas_from_cas
 
@@ -79,36 +80,34 @@ class _Spec:
     flatline: bool = False
 
 
-_G = units.to_si(1.0, "g").item()  # m/s^2 per g
-_RAD_PER_DEG = math.pi / 180.0
 _SPECS: dict[str, _Spec] = {
     # mandatory (docs/interfaces.md "FDR record")
-    "a_x": _Spec("m/s^2", -5 * _G, 5 * _G, True, True),
-    "a_y": _Spec("m/s^2", -5 * _G, 5 * _G, True, True),
-    "a_N": _Spec("m/s^2", -3 * _G, 6 * _G, True, True),
-    "theta": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG, True, True),
-    "phi": _Spec("rad", -180 * _RAD_PER_DEG, 180 * _RAD_PER_DEG, True),
-    "psi": _Spec("rad", -360 * _RAD_PER_DEG, 360 * _RAD_PER_DEG, True),
+    "a_x": _Spec("m/s^2", -5 * G0, 5 * G0, True, True),
+    "a_y": _Spec("m/s^2", -5 * G0, 5 * G0, True, True),
+    "a_N": _Spec("m/s^2", -3 * G0, 6 * G0, True, True),
+    "theta": _Spec("rad", -90 * RAD_PER_DEG, 90 * RAD_PER_DEG, True, True),
+    "phi": _Spec("rad", -180 * RAD_PER_DEG, 180 * RAD_PER_DEG, True),
+    "psi": _Spec("rad", -360 * RAD_PER_DEG, 360 * RAD_PER_DEG, True),
     "V_G": _Spec("m/s", 0.0, 400.0, True, True),
-    "drift": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG, True),
+    "drift": _Spec("rad", -90 * RAD_PER_DEG, 90 * RAD_PER_DEG, True),
     "hdot": _Spec("m/s", -100.0, 100.0, True, True),
-    "alpha": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG, True, True),
+    "alpha": _Spec("rad", -90 * RAD_PER_DEG, 90 * RAD_PER_DEG, True, True),
     "V_a": _Spec("m/s", 0.0, 400.0, True, True),
-    "de": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG, True),
-    "da": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG, True),
-    "dr": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG, True),
+    "de": _Spec("rad", -60 * RAD_PER_DEG, 60 * RAD_PER_DEG, True),
+    "da": _Spec("rad", -60 * RAD_PER_DEG, 60 * RAD_PER_DEG, True),
+    "dr": _Spec("rad", -60 * RAD_PER_DEG, 60 * RAD_PER_DEG, True),
     # optional
-    "ds": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG),
-    "df": _Spec("rad", -60 * _RAD_PER_DEG, 60 * _RAD_PER_DEG),
+    "ds": _Spec("rad", -60 * RAD_PER_DEG, 60 * RAD_PER_DEG),
+    "df": _Spec("rad", -60 * RAD_PER_DEG, 60 * RAD_PER_DEG),
     "N1_1": _Spec("%", 0.0, 130.0),
     "N1_2": _Spec("%", 0.0, 130.0),
     "N2_1": _Spec("%", 0.0, 130.0),
     "N2_2": _Spec("%", 0.0, 130.0),
     "wind_speed": _Spec("m/s", 0.0, 150.0),
-    "wind_from": _Spec("rad", -360 * _RAD_PER_DEG, 360 * _RAD_PER_DEG),
+    "wind_from": _Spec("rad", -360 * RAD_PER_DEG, 360 * RAD_PER_DEG),
     "h_radio": _Spec("m", -20.0, 3000.0, flatline=True),
-    "lat": _Spec("rad", -90 * _RAD_PER_DEG, 90 * _RAD_PER_DEG),
-    "lon": _Spec("rad", -360 * _RAD_PER_DEG, 360 * _RAD_PER_DEG),
+    "lat": _Spec("rad", -90 * RAD_PER_DEG, 90 * RAD_PER_DEG),
+    "lon": _Spec("rad", -360 * RAD_PER_DEG, 360 * RAD_PER_DEG),
     "h_p": _Spec("m", -700.0, 15000.0, flatline=True),
     "h_gps": _Spec("m", -700.0, 15000.0, flatline=True),
     "T_s": _Spec("K", 173.15, 333.15),
@@ -404,7 +403,7 @@ class FDRMapping:
                     else ["h_p (or h_radio with a field elevation, or h_gps)"])
                 if missing:
                     raise ConfigError(f"{where}: channels.V_a: V_a from CAS needs channel(s) {missing} in the mapping")
-        variation = None if spec.magnetic_variation_deg is None else spec.magnetic_variation_deg * _RAD_PER_DEG
+        variation = None if spec.magnetic_variation_deg is None else spec.magnetic_variation_deg * RAD_PER_DEG
         heading = spec.runway.heading_deg
         if heading is not None and spec.runway.heading_reference == "magnetic":
             if variation is None:
