@@ -89,3 +89,85 @@ def test_errors():
         FFNN(2)(torch.zeros(4, 3))
     with pytest.raises(ValueError, match="x_min must have shape"):
         FFNN(2, x_min=[0, 0, 0])
+
+
+@pytest.mark.parametrize("activation", ["tanh", "sigmoid", "relu", "softplus", "elu", "silu", "gelu"])
+def test_fit_ffnn_gradient_equals_finite_differences(activation):
+    from neurofuzzy.ffnn import _Objective
+
+    torch.manual_seed(0)
+    model = FFNN(3, hidden=(5, 4), activation=activation, x_min=[0, -1, 2], x_max=[1, 1, 5],
+                 y_mean=0.3, y_std=2.0, dtype=torch.float64)
+    x = torch.rand(40, 3, dtype=torch.float64) * torch.tensor([1.0, 2.0, 3.0]) + torch.tensor([0.0, -1.0, 2.0])
+    y = torch.sin(3 * x[:, 0]) + x[:, 1] * x[:, 2]
+    objective = _Objective(model, x, y, weight_decay=1e-3)
+    theta = objective.theta()
+    _, grad = objective(theta)
+    step = 1e-6
+    numeric = np.array([
+        (objective(theta + step * e)[0] - objective(theta - step * e)[0]) / (2 * step)
+        for e in np.eye(theta.size)
+    ])
+    np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-8)
+
+
+def _mackey_glass_dataset():
+    from conftest import MACKEY_GLASS
+
+    columns = ["x_tm18", "x_tm12", "x_tm6", "x_t", "x_tp6"]
+    train = FlightDataset(MACKEY_GLASS / "jang-example4-data.trn", columns[:4], columns[4], columns=columns)
+    test = FlightDataset(MACKEY_GLASS / "jang-example4-data.chk", columns[:4], columns[4], columns=columns,
+                         split=None)
+    return train, test
+
+
+def test_fit_ffnn_reaches_mlpregressor_accuracy_on_mackey_glass():
+    # issue 15: MLPRegressor 16-16 tanh L-BFGS reaches test RMSE 0.0029-0.0030 after 1000-1200
+    # iterations on these 400 rows; fit_ffnn gets below 0.003 in 200
+    from neurofuzzy.ffnn import fit_ffnn
+
+    train, test = _mackey_glass_dataset()
+    torch.manual_seed(0)
+    model = FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float64)
+    result = fit_ffnn(model, *train.train_tensors(), iterations=200)
+    with torch.no_grad():
+        rmse = float(((model(test.x) - test.y) ** 2).mean().sqrt())
+    assert rmse <= 0.003, rmse
+    assert result.iterations == 200 and result.stop_reason == "iterations"
+    assert result.history[-1]["r2_train"] > 0.9998
+
+
+def test_fit_ffnn_early_stopping_keeps_the_best_validation_weights():
+    from neurofuzzy.ffnn import fit_ffnn
+
+    train, _ = _mackey_glass_dataset()
+    torch.manual_seed(1)
+    model = FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float32)  # fitted in float64
+    x_val, y_val = train.val_tensors()
+    result = fit_ffnn(model, *train.train_tensors(), x_val=x_val, y_val=y_val, iterations=400, patience=20)
+    best = min(result.history, key=lambda row: row["loss_val"])
+    assert result.best_iteration == best["iteration"]
+    assert model.layers[0].weight.dtype == torch.float32
+    with torch.no_grad():
+        mse_val = float(((model(x_val).double() - y_val) ** 2).mean())
+    assert mse_val == pytest.approx(best["loss_val"], rel=1e-4)
+    if result.stop_reason == "patience":
+        assert result.iterations == best["iteration"] + 20
+
+
+def test_fit_ffnn_linear_model_is_one_solve_and_errors():
+    from neurofuzzy.ffnn import fit_ffnn
+
+    x = torch.rand(50, 2, dtype=torch.float64)
+    y = 1.0 + 2.0 * x[:, 0] - 3.0 * x[:, 1]
+    model = FFNN(2, hidden=(), x_min=[0, 0], x_max=[1, 1], y_mean=float(y.mean()), y_std=float(y.std()),
+                 dtype=torch.float64)
+    assert fit_ffnn(model, x, y).iterations == 0
+    with torch.no_grad():
+        assert torch.allclose(model(x), y, atol=1e-8)
+    with pytest.raises(TypeError, match="must be an FFNN"):
+        fit_ffnn(torch.nn.Linear(2, 1), x, y)
+    with pytest.raises(ValueError, match=r"x must be \(N, 2\)"):
+        fit_ffnn(model, x[:, :1], y)
+    with pytest.raises(ValueError, match="patience"):
+        fit_ffnn(model, x, y, patience=5)
