@@ -141,6 +141,31 @@ def test_a_unit_slip_stops_analyse_at_the_record_naming_the_channel(short_final,
     assert (out / "FAILED").is_file() and not (out / "process" / "state.csv").exists()
 
 
+def test_a_dropout_in_every_channel_runs_through_the_command_line_on_the_state_rows(short_final, tmp_path,
+                                                                                     capsys):
+    """A 6-s dropout of the whole recorder: rows at the accelerometer's samples cannot be uniform,
+    and the error says how to go on; with the state's rows (the documented choice) the record is
+    processed, the gap's rows have NaN coefficients and are no model rows."""
+    from neurofuzzy.flight.fdr import write_fdr
+
+    table = short_final[0].copy()
+    table.attrs = dict(short_final[0].attrs)
+    gap = (table["t_s"] > 10.0) & (table["t_s"] < 16.0)
+    table.loc[gap, [c for c in table.columns if c != "t_s"]] = np.nan
+    path = write_fdr(table, tmp_path / "dropout.csv")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["process", str(path), "--out", str(tmp_path / "a")]) == 2
+        err = capsys.readouterr().err
+        assert "gap at t = 9.883..16.133 s" in err and "--set coefficients.row_times=state" in err, err
+        assert main(["process", str(path), "--out", str(tmp_path / "b"), "--set", "coefficients.row_times=state"]) == 0
+    processed = pd.read_csv(tmp_path / "b" / "processed.csv")
+    inside = processed[(processed["t"] > 10.5) & (processed["t"] < 15.5)]
+    assert len(inside) > 30 and inside["Cm"].isna().all() and not inside["model_row"].any()
+    outside = processed[(processed["t"] < 9.0) & processed["airborne"]]
+    assert outside["model_row"].all() and outside["Cm"].notna().all()
+
+
 def test_analyse_writes_the_whole_run_folder(analysed):
     status, out = analysed
     assert status == 0

@@ -74,8 +74,8 @@ simulation's ``h_radio`` is the main-gear height); at rows without either, the s
 
 Rows that read a spike or a stuck stretch of any channel (:mod:`neurofuzzy.flight.quality`;
 within one sample period of it) keep their values and have ``quality_ok = False``; ``model_row =
-airborne & quality_ok`` are the rows to fit models on. A 3-sample 5-g spike of a_N on the crosswind
-scenario leaves 3 rows out (one of CN 6.4); on the others CN and Cm score R^2 0.98 and 0.96, as on
+airborne & quality_ok``, where every coefficient and control is defined, are the rows to fit
+models on. A 3-sample 5-g spike of a_N on the crosswind scenario leaves 3 rows out (one of CN 6.4); on the others CN and Cm score R^2 0.98 and 0.96, as on
 the valid record (before the screening: -2.9 and 0.57 on every airborne row).
 """
 
@@ -312,7 +312,13 @@ def _rows(state: pd.DataFrame, record, row_times: str) -> tuple[np.ndarray, dict
     t = record[row_times].t
     t = t[(t >= t_state[0]) & (t <= t_state[-1])]
     if not is_uniform(t):  # within the rounding of times of this magnitude
-        raise ValueError(f"row_times {row_times!r}: its samples inside the state's span are not uniform")
+        steps = np.diff(t)
+        i = int(np.argmax(steps))
+        raise ValueError(
+            f"row_times {row_times!r}: its samples inside the state's span are not uniform (a "
+            f"{steps[i]:.3g}-s gap at t = {t[i]:.3f}..{t[i + 1]:.3f} s against {np.median(steps):.3g}-s steps); "
+            "to process a record with gaps take the state's rows, which run through the gap with NaN "
+            "coefficients there (row_times='state'; on the command line --set coefficients.row_times=state)")
     col["psi"] = np.unwrap(col["psi"])
     # the smoothed state between its rows: PCHIP (no overshoot)
     out = {c: PchipInterpolator(t_state, v)(t) for c, v in col.items()}
@@ -480,7 +486,8 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
         a DataWarning counts them). ``quality_ok`` is False on the rows within one sample period
         of a flagged sample of any channel (the row's coefficients and inputs read it, the
         state there was bridged over it); such rows keep their values. ``model_row =
-        airborne & quality_ok``: the rows to fit models on. ``attrs``: ``options``, ``aircraft``,
+        airborne & quality_ok`` where every coefficient and control is defined: the rows to fit
+        models on. ``attrs``: ``options``, ``aircraft``,
         ``spool``, ``density``, ``airborne_source``, ``k1_reference_length`` [m], ``quality``
         (the flagged stretches, dicts).
 
@@ -603,9 +610,11 @@ def extract_coefficients(state: pd.DataFrame, record, aircraft=None, *,
         incomplete, t = incomplete[first:last + 1], t[first:last + 1]
     if incomplete.any():
         rows = np.flatnonzero(incomplete)
+        # a row with a NaN coefficient or control is no model row: the models fit only complete rows
+        table["model_row"] = table["model_row"].to_numpy() & ~incomplete
         warnings.warn(
             f"{rows.size} of {len(table)} rows (t = {t[rows[0]]:.2f} s first) have NaN coefficients "
-            "or controls: a channel has a gap there",
+            "or controls: a channel has a gap there (model_row is False on them)",
             DataWarning,
             stacklevel=2,
         )
