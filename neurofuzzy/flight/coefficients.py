@@ -75,7 +75,8 @@ simulation's ``h_radio`` is the main-gear height); at rows without either, the s
 Rows that read a spike or a stuck stretch of any channel (:mod:`neurofuzzy.flight.quality`;
 within one sample period of it) keep their values and have ``quality_ok = False``; ``model_row =
 airborne & quality_ok``, where every coefficient and control is defined, are the rows to fit
-models on. A 3-sample 5-g spike of a_N on the crosswind scenario leaves 3 rows out (one of CN 6.4); on the others CN and Cm score R^2 0.98 and 0.96, as on
+models on. A 3-sample 5-g spike of a_N on the crosswind scenario leaves 3 rows out (one of CN
+6.4); on the others CN and Cm score R^2 0.98 and 0.96, as on
 the valid record (before the screening: -2.9 and 0.57 on every airborne row).
 """
 
