@@ -1,0 +1,152 @@
+"""Fleet mode: cost per flight, throughput on 1 and 2 workers, memory, projection to 10,000 flights.
+
+Simulates the default 150-s approach (``crosswind_landing``) once and writes its FDR file, then:
+
+1. ``screen`` of that flight in this process, one torch thread (``run_flight``, as a worker runs
+   it, imports warm): wall and CPU seconds, the best and the median of ``--repeats``;
+2. ``analyse`` of it once (the whole ``analyse``: 12 models, ensembles, section VI, report),
+   wall and CPU seconds (``--no-analyse`` skips it);
+3. the screen of a fleet of ``--flights`` copies of it on a ``LocalCluster`` of 1, then 2
+   single-threaded workers (fresh output folders): throughput from the first submission to the
+   last result (the cluster's start is timed apart), the workers' peak resident memory, and the
+   load average of the machine over the run (other processes share the cores);
+4. the projection to a 10,000-flight fleet: flights per hour per 100 cores from the CPU seconds
+   per flight, and the hours 100 cores take.
+
+CPU seconds are the honest cost per core on a shared machine: wall time there includes waiting
+for the cores that other processes hold. Prints a Markdown table.
+
+Run: ``.venv/bin/python bench/fleet_scaling.py [--flights 8] [--repeats 3] [--no-analyse]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+
+def _flight(folder: Path) -> tuple[Path, float]:
+    from neurofuzzy.flight.fdr import write_fdr
+    from neurofuzzy.simulation import simulate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fdr, truth = simulate("crosswind_landing")
+    return write_fdr(fdr, folder / "crosswind_landing.csv"), float(truth["t"].iloc[-1] - truth["t"].iloc[0])
+
+
+def _in_process(fdr: Path, stage: str, repeats: int, out: Path) -> list[dict]:
+    from neurofuzzy._threads import torch_threads
+    from neurofuzzy.fleet.manifest import FlightSpec
+    from neurofuzzy.fleet.tasks import run_flight
+    from neurofuzzy.pipeline.config import PipelineConfig
+
+    spec, rows = FlightSpec("bench", fdr), []
+    with torch_threads(1):
+        for k in range(repeats):
+            row = run_flight(spec, PipelineConfig(), stage, run_dir=out / f"{stage}-{k}").row
+            if row["status"] != "ok":
+                raise RuntimeError(f"{stage} failed: {row['error']}")
+            rows.append(row)
+    return rows
+
+
+def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path) -> dict:
+    from neurofuzzy.fleet.manifest import FlightSpec
+    from neurofuzzy.fleet.run import run_fleet
+
+    folder = out / "src"
+    folder.mkdir(parents=True)
+    for k in range(n_flights):
+        os.link(fdr, folder / f"F{k:03d}.csv")
+    flights = [FlightSpec(f"F{k:03d}", folder / f"F{k:03d}.csv") for k in range(n_flights)]
+    marks = {"begin": time.perf_counter()}
+    loads = []
+
+    def started(*_):
+        marks["started"] = time.perf_counter()
+        loads.append(os.getloadavg()[0])
+
+    def stored(_row):
+        loads.append(os.getloadavg()[0])
+
+    run = run_fleet(flights, out=out / "run", n_workers=n_workers, dashboard_address=None, on_start=started,
+                    on_result=stored)
+    end = time.perf_counter()
+    table = run.table
+    if not (table["status"] == "ok").all():
+        raise RuntimeError(f"fleet run failed: {table.loc[table['status'] != 'ok', 'error'].tolist()}")
+    span = end - marks["started"]
+    return {"workers": n_workers, "startup_s": marks["started"] - marks["begin"], "span_s": span,
+            "flights_per_min": 60.0 * n_flights / span, "task_wall_s": float(table["seconds"].median()),
+            "task_cpu_s": float(table["cpu_seconds"].median()),
+            "rss_mb": float(table["worker_peak_rss_mb"].max()), "load": statistics.mean(loads)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--flights", type=int, default=8, help="fleet size of the throughput runs (default 8)")
+    parser.add_argument("--repeats", type=int, default=3, help="in-process screens (default 3)")
+    parser.add_argument("--no-analyse", dest="analyse", action="store_false", help="skip the analyse timing")
+    args = parser.parse_args()
+    warnings.simplefilter("ignore")
+    cores = os.cpu_count()
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        fdr, duration = _flight(tmp)
+        print(f"flight: crosswind_landing, {duration:.0f} s; machine: {cores} cores, "
+              f"load average {os.getloadavg()[0]:.1f} at the start", flush=True)
+        _in_process(fdr, "screen", 1, tmp)  # warm-up: imports, first-call caches
+        screens = _in_process(fdr, "screen", args.repeats, tmp)
+        s_wall = [r["seconds"] for r in screens]
+        s_cpu = [r["cpu_seconds"] for r in screens]
+        per150 = 150.0 / duration
+        print(f"screen in process: wall {min(s_wall):.2f} s best / {statistics.median(s_wall):.2f} s median, "
+              f"CPU {min(s_cpu):.2f} / {statistics.median(s_cpu):.2f} s", flush=True)
+        analyse = None
+        if args.analyse:
+            analyse = _in_process(fdr, "analyse", 1, tmp)[0]
+            print(f"analyse in process: wall {analyse['seconds']:.0f} s, CPU {analyse['cpu_seconds']:.0f} s, "
+                  f"peak RSS {analyse['worker_peak_rss_mb']:.0f} MB", flush=True)
+        runs = []
+        for n_workers in (1, 2):
+            runs.append(_fleet(fdr, args.flights, n_workers, tmp / f"w{n_workers}"))
+            r = runs[-1]
+            print(f"{n_workers} worker(s): {r['flights_per_min']:.2f} flights/min over {r['span_s']:.1f} s "
+                  f"(cluster start {r['startup_s']:.1f} s), task wall {r['task_wall_s']:.2f} s / CPU "
+                  f"{r['task_cpu_s']:.2f} s, peak RSS {r['rss_mb']:.0f} MB, load {r['load']:.1f}", flush=True)
+    speedup = runs[1]["flights_per_min"] / runs[0]["flights_per_min"]
+    cpu_screen = statistics.median(s_cpu) * per150
+    print()
+    print("| quantity | measured | target |")
+    print("|---|---|---|")
+    print(f"| screen, per 150-s flight per core (CPU) | {cpu_screen:.2f} s (wall {statistics.median(s_wall) * per150:.2f} s) "
+          f"| <= 5 s |")
+    if analyse is not None:
+        print(f"| analyse, per flight per core (CPU) | {analyse['cpu_seconds'] / 60:.1f} min "
+              f"(wall {analyse['seconds'] / 60:.1f} min) | <= 3 min |")
+    for r in runs:
+        print(f"| screen throughput, {r['workers']} worker(s) | {r['flights_per_min']:.2f} flights/min "
+              f"(task wall {r['task_wall_s']:.2f} s, CPU {r['task_cpu_s']:.2f} s; load avg {r['load']:.1f}) | |")
+    print(f"| 2 workers / 1 worker | {speedup:.2f}x | >= 1.8x |")
+    print(f"| cluster start (1 / 2 workers) | {runs[0]['startup_s']:.1f} / {runs[1]['startup_s']:.1f} s | |")
+    rss = max(r["rss_mb"] for r in runs)
+    print(f"| memory per worker (peak RSS, screen) | {rss:.0f} MB | |")
+    if analyse is not None:
+        print(f"| memory per worker (peak RSS, analyse) | {analyse['worker_peak_rss_mb']:.0f} MB | |")
+    per_hour = 100 * 3600.0 / cpu_screen
+    print(f"| projection, screen: flights per hour per 100 cores | {per_hour:,.0f}; 10,000 flights in "
+          f"{10_000 / per_hour * 60:.0f} min | |")
+    if analyse is not None:
+        a_hour = 100 * 3600.0 / analyse["cpu_seconds"]
+        print(f"| projection, analyse: flights per hour per 100 cores | {a_hour:,.0f}; 10,000 flights in "
+              f"{10_000 / a_hour:.1f} h | |")
+
+
+if __name__ == "__main__":
+    main()
