@@ -122,8 +122,9 @@ def test_spike_is_left_out_of_the_filter_and_the_model_rows(short_final, valid):
     assert _w_z_rms_kt(unscreened, truth) > valid_error + 3.0
     assert [q["channel"] for q in state.attrs["quality"]] == ["a_N"]
 
-    with pytest.warns(DataWarning, match="rows .* touch samples flagged"):
+    with pytest.warns(DataWarning) as caught:
         processed = extract_coefficients(state, record)
+    assert any("touch samples flagged as spikes or stuck (a_N)" in str(w.message) for w in caught)
     flagged = ~processed["quality_ok"]
     spike = state.attrs["quality"][0]
     # the rows within one a_N sample period (0.125 s) of the spike, and only those
