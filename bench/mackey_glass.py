@@ -1,26 +1,25 @@
-"""Mackey-Glass (Jang 1993, example 4): this project's FLM and FFNN against ANFIS peers.
+"""Mackey-Glass (Jang 1993, example 4): this project's FLM and FFNN against their peers.
 
-    .venv/bin/python bench/mackey_glass.py [--threads N]   # from the repository root
+    .venv/bin/python bench/mackey_glass.py [--threads N] [--repeats R] [--quick]
 
-Prints one table, every row measured in this run on the same files: train on
-``jang-example4-data.trn`` (500 rows), test on ``jang-example4-data.chk`` (500 rows; used for
-nothing but the test columns). Columns: test RMSE; NDEI (RMSE / population standard deviation
-of the test target); fit seconds (wall, the fit alone, data loading excluded; a structure
-search counts whole); speed ratio (fit seconds of the most accurate peer / this row's);
-cells (rules) and parameters. Jang's published ANFIS (16 rules, 104 parameters, checking RMSE
-0.0015) is shown for reference, not measured.
+Every row is measured in this run on the same files: fit on ``jang-example4-data.trn`` (500
+rows; the FFNNs on the 400 training rows of its block split, as ``configs/mackey_glass_ffnn.yaml``),
+test RMSE on ``jang-example4-data.chk`` (used for nothing but the RMSE). Each method is run at
+several budgets (iterations, epochs, structure); every budget is fitted once cold (the first
+call in its process, imports excluded, first-call costs such as kernel warm-up included) and then
+``R`` times warm (once when the cold fit took over 5 s); the tables give the warm median and spread (min-max) of the fit seconds and,
+per RMSE level, the fastest budget that reaches it ("time to level": the peer's own plateau and
+best settings are among its budgets). CPU seconds of the fitting process are printed beside the
+wall seconds: on a shared machine the wall time also measures the other jobs.
 
-``--threads N`` (default 1) caps the intra-op threads of every row alike: torch's in this
-process, and ``OMP_NUM_THREADS``/``OPENBLAS_NUM_THREADS``/``MKL_NUM_THREADS`` of the peers'
-processes. These fits are small: on a 2-core machine shared with other jobs, a second thread
-mostly spin-waits (a single 500-row least-squares solve measured 80-480 ms with torch's default
-2 threads against 4-13 ms with 1).
-
-Peers run in their own interpreter, ``bench/.venv-peers`` (see ``bench/README.md``), one
-subprocess each (``--peer NAME``), so their dependencies never enter the project's ``.venv``:
-anfis-toolbox 0.2.2 (hybrid, 2 bell MFs per input = 16 rules, 500 epochs; and its defaults) and
-xanfis 1.1.0 (16 rules of bell MFs, full-batch hybrid: Adam on the premises, pseudo-inverse
-consequents, 500 epochs).
+Peers run in ``bench/.venv-peers`` (``--setup`` prints the commands), one subprocess per budget:
+scikit-learn ``MLPRegressor`` (16-16 tanh with L-BFGS, its documented choice for small data; and
+its defaults, 100 relu units with Adam) and ``LinearRegression``; anfis-toolbox 0.2.2 (hybrid
+learning, 16 rules of bell functions as Jang, from 1 to 500 epochs; its defaults, 81 rules); and
+xanfis 1.1.0 (16 rules, full-batch hybrid). ``--threads N`` (default 1) sets the intra-op
+threads of every process alike (torch's, and OMP/OpenBLAS/MKL through the environment, set before
+numpy loads: with a second OpenBLAS thread spin-waiting on a busy 2-core machine, scipy's L-BFGS-B
+runs 5 times slower).
 """
 
 from __future__ import annotations
@@ -31,12 +30,24 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 import time
-import warnings
 from pathlib import Path
 
-import numpy as np
+
+def _threads_from_argv() -> int:
+    for i, arg in enumerate(sys.argv):
+        if arg == "--threads" and i + 1 < len(sys.argv):
+            return int(sys.argv[i + 1])
+        if arg.startswith("--threads="):
+            return int(arg.split("=", 1)[1])
+    return 1
+
+
+THREADS = _threads_from_argv()
+for _key in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_key] = str(THREADS)
+
+import numpy as np  # noqa: E402  (after the thread environment)
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO.parent / "shared" / "data" / "mackey-glass"
@@ -44,199 +55,288 @@ TRN, CHK = DATA / "jang-example4-data.trn", DATA / "jang-example4-data.chk"
 PEER_PYTHON = REPO / "bench" / ".venv-peers" / "bin" / "python"
 PEER_SETUP = (
     "python3 -m venv bench/.venv-peers && bench/.venv-peers/bin/pip install torch==2.13.0 && "
-    "bench/.venv-peers/bin/pip install anfis-toolbox==0.2.2 xanfis==1.1.0"
+    "bench/.venv-peers/bin/pip install scikit-learn anfis-toolbox==0.2.2 xanfis==1.1.0"
 )
-PEERS = ("anfis-toolbox-hybrid", "anfis-toolbox-defaults", "xanfis")
-RMSE_TARGET, SECONDS_TARGET, SPEEDUP_TARGET = 0.0015, 1.0, 10.0
+LEVELS = (0.005, 0.003, 0.002, 0.0015, 0.0013)
+RMSE_TARGET, SECONDS_TARGET, SPEEDUP_TARGET = 0.0013, 0.5, 5.0
+# a budget whose cold fit takes longer than this is repeated warm once only
+_LONG_FIT = 5.0
+
+# method -> budgets (the peers' own parameters); --quick keeps the first and last
+PEER_BUDGETS = {
+    "sklearn LinearRegression": [None],
+    "sklearn MLPRegressor 16-16 tanh lbfgs": [100, 200, 500, 1000, 3000],
+    "sklearn MLPRegressor defaults (100 relu adam)": [200, 1000],
+    "anfis-toolbox hybrid 16 rules (bell)": [1, 5, 50, 500],
+    "anfis-toolbox defaults (81 rules)": [1, 10, 100],
+    "xanfis 16 rules full-batch hybrid": [50, 200],
+}
 
 
-def _load(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def _load(path: Path):
     """``(x (500, 4), y (500,))`` of one Jang file: 5 whitespace columns, no header."""
     table = np.loadtxt(path)
     return table[:, :4], table[:, 4]
 
 
-# --- peers (run inside bench/.venv-peers) -----------------------------------------------
+def _block_train_rows() -> np.ndarray:
+    """Row indices of the training rows of ``configs/mackey_glass_ffnn.yaml``'s block split
+    (5 blocks, val_fraction 0.2, seed 0; ``FlightDataset``'s rule, repeated here for the peers)."""
+    rng = np.random.default_rng(0)
+    is_val = np.zeros(500, dtype=bool)
+    for segment in np.array_split(np.arange(500), 5):
+        length = int(round(0.2 * segment.size))
+        start = int(rng.integers(0, segment.size - length + 1))
+        is_val[segment[start:start + length]] = True
+    return np.flatnonzero(~is_val)
 
 
-def _peer(name: str) -> dict:
-    """Fit one peer on the .trn file; its test RMSE on the .chk file, seconds, size."""
+def _timed(fit, predict, repeats: int) -> dict:
+    """Fit once cold and ``repeats`` times warm (once when the cold fit took over
+    ``_LONG_FIT`` seconds); RMSE of the last fit on the .chk rows."""
+    _, y_test = _load(CHK)
+    walls, cpus = [], []
+    runs = repeats + 1
+    while len(walls) < runs:
+        wall, cpu = time.perf_counter(), time.process_time()
+        state = fit()
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+        if len(walls) == 1 and walls[0] > _LONG_FIT:
+            runs = 2
+    y_hat = np.asarray(predict(state), dtype=float).reshape(-1)
+    rmse = math.sqrt(float(np.mean((y_hat - y_test) ** 2)))
+    return {"rmse": rmse, "cold": walls[0], "walls": walls[1:], "cpus": cpus[1:]}
+
+
+# --- peers (inside bench/.venv-peers) ----------------------------------------------------
+
+
+def _peer(name: str, budget, repeats: int) -> dict:
+    import logging
+    import warnings
+
+    logging.disable(logging.WARNING)
+    warnings.simplefilter("ignore")
     x, y = _load(TRN)
-    x_test, y_test = _load(CHK)
-    if name.startswith("anfis-toolbox"):
-        import logging
+    x_test, _ = _load(CHK)
+    if name.startswith("sklearn"):
+        from sklearn.linear_model import LinearRegression
+        from sklearn.neural_network import MLPRegressor
 
+        rows = _block_train_rows() if "MLP" in name else np.arange(500)
+        x, y = x[rows], y[rows]
+        lo, hi = x.min(axis=0), x.max(axis=0)
+        scale = lambda a: 2.0 * (a - lo) / (hi - lo) - 1.0  # noqa: E731  (as the FFNN)
+        mean, std = y.mean(), y.std()
+
+        def make():
+            if "Linear" in name:
+                return LinearRegression()
+            if "lbfgs" in name:
+                return MLPRegressor(hidden_layer_sizes=(16, 16), activation="tanh", solver="lbfgs",
+                                    max_iter=budget, max_fun=3 * budget, tol=0.0, random_state=0)
+            return MLPRegressor(max_iter=budget, random_state=0)
+
+        def fit():
+            return make().fit(scale(x), (y - mean) / std)
+
+        return _timed(fit, lambda m: m.predict(scale(x_test)) * std + mean, repeats)
+    if name.startswith("anfis-toolbox"):
         from anfis_toolbox import ANFISRegressor
 
-        logging.disable(logging.WARNING)
-        if name == "anfis-toolbox-hybrid":
-            model = ANFISRegressor(n_mfs=2, mf_type="bell", optimizer="hybrid", epochs=500, random_state=0)
-        else:
-            model = ANFISRegressor(random_state=0)
-        start = time.perf_counter()
-        model.fit(x, y)
-        seconds = time.perf_counter() - start
-        y_hat = np.asarray(model.predict(x_test), dtype=float).reshape(-1)
-        rules = len(model.rules_)
-        # Premises: a bell MF has 3 parameters (a, b, c), a Gaussian 2 (mean, sigma);
-        # consequents: k + 1 per rule.
-        per_mf = 3 if model.mf_type == "bell" else 2
-        parameters = per_mf * model.n_mfs * x.shape[1] + rules * (x.shape[1] + 1)
-        version = "anfis-toolbox 0.2.2"
-    elif name == "xanfis":
+        def fit():
+            if "hybrid" in name:
+                model = ANFISRegressor(n_mfs=2, mf_type="bell", optimizer="hybrid", epochs=budget,
+                                       random_state=0)
+            else:
+                model = ANFISRegressor(epochs=budget, random_state=0)
+            return model.fit(x, y)
+
+        return _timed(fit, lambda m: m.predict(x_test), repeats)
+    if name.startswith("xanfis"):
         from xanfis import AnfisRegressor
 
-        model = AnfisRegressor(
-            num_rules=16, mf_class="GBell", epochs=500, batch_size=x.shape[0], optim="Adam",
-            early_stopping=False, seed=42, verbose=False,
-        )
-        start = time.perf_counter()
-        model.fit(x, y)
-        seconds = time.perf_counter() - start
-        y_hat = np.asarray(model.predict(x_test), dtype=float).reshape(-1)
-        rules = 16
-        # Each rule has its own bell MF (3 parameters) on each input, and k + 1 consequents.
-        parameters = rules * (3 * x.shape[1] + x.shape[1] + 1)
-        version = "xanfis 1.1.0"
-    else:
-        raise ValueError(f'Invalid peer "{name}". Must be one of {list(PEERS)}')
-    rmse = math.sqrt(float(np.mean((y_hat - y_test) ** 2)))
-    return {"rmse": rmse, "seconds": seconds, "cells": rules, "parameters": parameters, "version": version}
+        def fit():
+            model = AnfisRegressor(num_rules=16, mf_class="GBell", epochs=budget, batch_size=x.shape[0],
+                                   optim="Adam", early_stopping=False, seed=42, verbose=False)
+            return model.fit(x, y)
+
+        return _timed(fit, lambda m: m.predict(x_test), repeats)
+    raise ValueError(f'Invalid peer "{name}". Must be one of {list(PEER_BUDGETS)}')
 
 
-def _run_peers(threads: int) -> tuple[list[dict], str | None]:
+def _run_peers(repeats: int, quick: bool) -> tuple[list[dict], str | None]:
     if not PEER_PYTHON.exists():
-        return [], (
-            f"peer environment {PEER_PYTHON.relative_to(REPO)} is missing: no peer rows. "
-            f"Create it (from the repository root) with:\n  {PEER_SETUP}"
-        )
-    env = dict(os.environ)
-    env.update({k: str(threads) for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")})
+        return [], (f"peer environment {PEER_PYTHON.relative_to(REPO)} is missing: no peer rows. "
+                    f"Create it (from the repository root) with:\n  {PEER_SETUP}")
     rows = []
-    for name in PEERS:
-        done = subprocess.run(
-            [str(PEER_PYTHON), __file__, "--peer", name],
-            capture_output=True, text=True, check=False, env=env,
-        )
-        if done.returncode != 0:
-            tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
-            rows.append({"model": name, "error": tail})
-            continue
-        rows.append({"model": name, "peer": True, **json.loads(done.stdout.strip().splitlines()[-1])})
+    for name, budgets in PEER_BUDGETS.items():
+        for budget in (budgets[:1] + budgets[-1:] if quick and len(budgets) > 1 else budgets):
+            done = subprocess.run(
+                [str(PEER_PYTHON), __file__, "--peer", name, "--budget", json.dumps(budget),
+                 "--repeats", str(repeats), "--threads", str(THREADS)],
+                capture_output=True, text=True, check=False,
+            )
+            if done.returncode != 0:
+                tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+                rows.append({"method": name, "budget": budget, "error": tail, "peer": True})
+                continue
+            result = json.loads(done.stdout.strip().splitlines()[-1])
+            rows.append({"method": name, "budget": budget, "peer": True, **result})
     return rows, None
 
 
-# --- this project ---------------------------------------------------------------------------
+# --- this project ----------------------------------------------------------------------------
 
 
-def _ours(threads: int) -> list[dict]:
+def _ours(repeats: int, quick: bool) -> list[dict]:
+    import warnings
+
     import torch
 
-    torch.set_num_threads(threads)
+    torch.set_num_threads(THREADS)
     import neurofuzzy as nf
-    import train
+    from neurofuzzy.errors import FitWarning
+    from neurofuzzy.ffnn import fit_ffnn
 
-    x, y = (torch.as_tensor(a) for a in _load(TRN))
-    x_test, y_test = (torch.as_tensor(a) for a in _load(CHK))
-
-    def row(model_name, model, seconds):
-        with torch.no_grad():
-            y_hat = model(x_test.to(next(model.parameters()).dtype)).to(torch.float64)
-        rmse = math.sqrt(float(nf.mse(y_hat, y_test)))
-        cells = getattr(model, "n_cells", None)
-        parameters = sum(p.numel() for p in model.parameters())
-        if isinstance(model, nf.FuzzyLogicModel) and not model.learnable_peaks:
-            parameters = model.coefficients.numel()
-        return {"model": model_name, "rmse": rmse, "seconds": seconds, "cells": cells, "parameters": parameters}
-
-    rows = []
+    warnings.simplefilter("ignore", FitWarning)  # unfired cells of large grids, counted elsewhere
+    columns = ["x_tm18", "x_tm12", "x_tm6", "x_t", "x_tp6"]
+    train = nf.FlightDataset(TRN, columns[:4], columns[4], columns=columns)
+    x_test = torch.as_tensor(_load(CHK)[0])
+    x, y = train.x, train.y
     x_min, x_max = x.min(dim=0).values, x.max(dim=0).values
-    grid = nf.FuzzyLogicModel(4, [2, 2, 2, 2], x_min=x_min, x_max=x_max)
-    start = time.perf_counter()
-    nf.fit_least_squares(grid, x, y)
-    rows.append(row("FLM 2-MF grid, one least-squares solve", grid, time.perf_counter() - start))
 
-    with tempfile.TemporaryDirectory() as runs, warnings.catch_warnings():
-        # Unfired cells of the chosen grid get the global linear fit; counted, not shown here.
-        warnings.simplefilter("ignore", nf.errors.FitWarning)
-        quiet = [f"output.runs_dir={runs}", "output.tensorboard=false", "output.figure=false"]
-        flm = train.run(REPO / "configs" / "mackey_glass_flm.yaml", overrides=quiet)
-        counts = "x".join(str(n) for n in flm.metrics["mf_counts"].values())
-        rows.append(row(f"FLM structure search ({counts}), lstsq", flm.model, flm.metrics["seconds"]))
-        search = flm.structure.seconds
+    def predict(model):
+        with torch.no_grad():
+            return model(x_test.to(next(model.parameters()).dtype)).double().numpy()
 
-        hybrid = nf.FuzzyLogicModel(
-            4, list(flm.metrics["mf_counts"].values()), x_min=x_min, x_max=x_max, learnable_peaks=True
-        )
-        fit = nf.fit_hybrid(hybrid, x, y, iterations=20)
-        rows.append(row(f"FLM search + hybrid, learnable peaks ({fit.iterations} rounds)",
-                        hybrid, search + fit.seconds))
+    def grid(counts):
+        def fit():
+            model = nf.FuzzyLogicModel(4, counts, x_min=x_min, x_max=x_max)
+            nf.fit_least_squares(model, x, y)
+            return model
+        return fit
 
-        ffnn = train.run(REPO / "configs" / "mackey_glass_ffnn.yaml", overrides=quiet)
-        hidden = "-".join(str(h) for h in ffnn.config.model.hidden)
-        rows.append(row(f"FFNN {hidden} tanh, {ffnn.config.fit_method} ({ffnn.metrics['iterations']} it)",
-                        ffnn.model, ffnn.metrics["seconds"]))
+    rows = [{"method": "FLM one function per input (linear regression)", "budget": None,
+             **_timed(grid([1, 1, 1, 1]), predict, repeats)}]
+    for counts in ([2, 2, 2, 2], [3, 3, 3, 3]):
+        rows.append({"method": "FLM fixed grid, one least-squares solve", "budget": "x".join(map(str, counts)),
+                     **_timed(grid(counts), predict, repeats)})
+    found = {}
+
+    def search():
+        result = nf.StructureSearch().run(train)
+        found["counts"] = "x".join(str(n) for n in result.mf_counts.values())
+        return result.model
+
+    rows.append({"method": "FLM StructureSearch() defaults", "budget": None,
+                 **_timed(search, predict, repeats)})
+    rows[-1]["budget"] = found["counts"]
+    x_fit, y_fit = train.train_tensors()
+    for iterations in ([100, 500] if quick else [100, 150, 200, 300, 500, 1000]):
+        def fit(iterations=iterations):
+            torch.manual_seed(0)
+            model = nf.FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float64)
+            fit_ffnn(model, x_fit, y_fit, iterations=iterations)
+            return model
+        rows.append({"method": "FFNN 16-16 tanh fit_ffnn (L-BFGS)", "budget": iterations,
+                     **_timed(fit, predict, repeats)})
     return rows
 
 
-def _table(rows: list[dict], std: float) -> str:
-    peers = [r for r in rows if r.get("peer") and "error" not in r]
-    best_peer = min(peers, key=lambda r: r["rmse"]) if peers else None
-    head = f"{'model':<50}{'test RMSE':>11}{'NDEI':>9}{'fit s':>9}{'speed x':>9}{'cells':>7}{'params':>8}"
-    lines = [head, "-" * len(head)]
+# --- tables ----------------------------------------------------------------------------------
+
+
+def _median(values):
+    return float(np.median(values))
+
+
+def _time_to(rows: list[dict], method: str, level: float):
+    """Fastest warm median among the budgets of ``method`` whose RMSE reaches ``level``."""
+    times = [_median(r["walls"]) for r in rows if r["method"] == method and "error" not in r
+             and r["rmse"] <= level]
+    return min(times) if times else None
+
+
+def _tables(rows: list[dict]) -> str:
+    head = (f"{'method':<46}{'budget':>8}{'test RMSE':>11}{'cold s':>9}{'warm s median [min-max]':>27}"
+            f"{'cpu s':>8}")
+    lines = ["Every budget (warm: median over the repeats)", head, "-" * len(head)]
     for r in rows:
+        budget = "-" if r["budget"] is None else str(r["budget"])
         if "error" in r:
-            lines.append(f"{r['model']:<50}  failed: {r['error']}")
+            lines.append(f"{r['method'][:45]:<46}{budget:>8}  failed: {r['error']}")
             continue
-        ratio = f"{best_peer['seconds'] / r['seconds']:.1f}" if best_peer else "-"
-        name = r.get("version", "") + (" " if r.get("peer") else "") + r["model"] if r.get("peer") else r["model"]
-        lines.append(
-            f"{name[:49]:<50}{r['rmse']:>11.5f}{r['rmse'] / std:>9.4f}{r['seconds']:>9.3f}{ratio:>9}"
-            f"{r['cells'] if r['cells'] is not None else '-':>7}{r['parameters']:>8}"
-        )
-    lines.append(f"{'Jang 1993 ANFIS (published, not measured)':<50}{0.0015:>11.5f}{0.007:>9.4f}"
-                 f"{'-':>9}{'-':>9}{16:>7}{104:>8}")
-    if best_peer:
-        lines.append(f"speed x = fit seconds of the most accurate peer ({best_peer['model']}, "
-                     f"{best_peer['seconds']:.2f} s) / the row's")
+        walls = r["walls"]
+        spread = f"{_median(walls):.4f} [{min(walls):.4f}-{max(walls):.4f}]"
+        lines.append(f"{r['method'][:45]:<46}{budget:>8}{r['rmse']:>11.5f}{r['cold']:>9.3f}{spread:>27}"
+                     f"{_median(r['cpus']):>8.3f}")
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    lines += ["", "Time to reach each test RMSE level (warm median seconds of the fastest budget that "
+              "reaches it; '-': no budget does)"]
+    head = f"{'method':<46}" + "".join(f"{'<= ' + str(level):>11}" for level in LEVELS)
+    lines += [head, "-" * len(head)]
+    for method in methods:
+        cells = [_time_to(rows, method, level) for level in LEVELS]
+        lines.append(f"{method[:45]:<46}" + "".join(f"{'-' if c is None else f'{c:.4f}':>11}" for c in cells))
     return "\n".join(lines)
 
 
 def _verdict(rows: list[dict]) -> str:
-    found = next(r for r in rows if r["model"].startswith("FLM structure search"))
-    peers = [r for r in rows if r.get("peer") and "error" not in r]
+    search = next(r for r in rows if r["method"].startswith("FLM StructureSearch"))
+    warm = _median(search["walls"])
     lines = [
-        f"target RMSE <= {RMSE_TARGET}: {found['rmse']:.5f} -> {'met' if found['rmse'] <= RMSE_TARGET else 'NOT met'}",
-        f"target < {SECONDS_TARGET:.0f} s including the search: {found['seconds']:.3f} s -> "
-        f"{'met' if found['seconds'] < SECONDS_TARGET else 'NOT met'}",
+        f"default search: test RMSE {search['rmse']:.5f} (target <= {RMSE_TARGET}: "
+        f"{'met' if search['rmse'] <= RMSE_TARGET else 'NOT met'}), {warm:.3f} s warm wall, "
+        f"{_median(search['cpus']):.3f} s CPU, {search['cold']:.3f} s cold (target < {SECONDS_TARGET} s: "
+        f"{'met' if warm < SECONDS_TARGET else 'NOT met'} on the wall median)",
     ]
-    if peers:
-        best = min(peers, key=lambda r: r["rmse"])
-        speedup = best["seconds"] / found["seconds"]
-        as_good = found["rmse"] <= best["rmse"]
-        lines.append(
-            f"target >= {SPEEDUP_TARGET:.0f}x faster than the best peer at equal or better RMSE: "
-            f"{speedup:.1f}x faster, RMSE {found['rmse']:.5f} vs {best['rmse']:.5f} -> "
-            f"{'met' if speedup >= SPEEDUP_TARGET and as_good else 'NOT met'}"
-        )
+    peers = sorted({r["method"] for r in rows if r.get("peer")})
+    ours = "FLM StructureSearch() defaults"
+    for level in LEVELS:
+        mine = _time_to(rows, ours, level)
+        best = [(t, m) for m in peers if (t := _time_to(rows, m, level)) is not None]
+        if mine is None:
+            continue
+        if not best:
+            lines.append(f"RMSE <= {level}: the search {mine:.3f} s; no peer reaches it")
+            continue
+        t, m = min(best)
+        lines.append(f"RMSE <= {level}: the search {mine:.3f} s, fastest peer {m} {t:.3f} s: "
+                     f"{t / mine:.1f}x (target >= {SPEEDUP_TARGET:.0f}x: "
+                     f"{'met' if t / mine >= SPEEDUP_TARGET else 'NOT met'})")
+    mlp = "sklearn MLPRegressor 16-16 tanh lbfgs"
+    ffnn = "FFNN 16-16 tanh fit_ffnn (L-BFGS)"
+    mine, theirs = _time_to(rows, ffnn, 0.003), _time_to(rows, mlp, 0.003)
+    if mine is not None and theirs is not None:
+        lines.append(f"FFNN RMSE <= 0.003: fit_ffnn {mine:.3f} s, MLPRegressor {theirs:.3f} s "
+                     f"({'met' if mine <= theirs else 'NOT met'}: at most MLPRegressor's time)")
     return "\n".join(lines)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--peer", choices=PEERS, help=argparse.SUPPRESS)
-    parser.add_argument("--threads", type=int, default=1, help="intra-op threads of every row (default 1)")
+    parser.add_argument("--peer", help=argparse.SUPPRESS)
+    parser.add_argument("--budget", help=argparse.SUPPRESS)
+    parser.add_argument("--threads", type=int, default=1, help="intra-op threads of every process (default 1)")
+    parser.add_argument("--repeats", type=int, default=3, help="warm fits per budget (default 3)")
+    parser.add_argument("--quick", action="store_true", help="the first and last budget of each method only")
+    parser.add_argument("--setup", action="store_true", help="print how to create the peer environment")
     args = parser.parse_args()
-    if args.peer:
-        print(json.dumps(_peer(args.peer)))
+    if args.setup:
+        print(PEER_SETUP)
         return 0
-    rows = _ours(args.threads)
-    peers, missing = _run_peers(args.threads)
+    if args.peer:
+        print(json.dumps(_peer(args.peer, json.loads(args.budget), args.repeats)))
+        return 0
+    rows = _ours(args.repeats, args.quick)
+    peers, missing = _run_peers(args.repeats, args.quick)
     rows += peers
-    print(_table(rows, float(np.std(_load(CHK)[1]))))
+    print(_tables(rows))
     print()
     print(_verdict(rows))
-    print(f"(intra-op threads per process: {args.threads}; load average at the end: "
+    print(f"(threads per process: {THREADS}; repeats: {args.repeats}; load average at the end: "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     if missing:
         print()
