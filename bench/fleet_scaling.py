@@ -4,8 +4,9 @@ Simulates the default 150-s approach (``crosswind_landing``) once and writes its
 
 1. ``screen`` of that flight in this process, one torch thread (``run_flight``, as a worker runs
    it, imports warm): wall and CPU seconds, the best and the median of ``--repeats``;
-2. ``analyse`` of it once (the whole ``analyse``: 12 models, ensembles, section VI, report),
-   wall and CPU seconds (``--no-analyse`` skips it);
+2. ``analyse`` of it once on a fresh one-worker cluster (the whole ``analyse``: 12 models,
+   ensembles, section VI, report): wall and CPU seconds and the worker's peak memory
+   (``--no-analyse`` skips it);
 3. the screen of a fleet of ``--flights`` copies of it on a ``LocalCluster`` of 1, then 2
    single-threaded workers (fresh output folders): throughput from the first submission to the
    last result (the cluster's start is timed apart), the workers' peak resident memory, and the
@@ -56,7 +57,7 @@ def _in_process(fdr: Path, stage: str, repeats: int, out: Path) -> list[dict]:
     return rows
 
 
-def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path) -> dict:
+def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path, stage: str = "screen") -> dict:
     from neurofuzzy.fleet.manifest import FlightSpec
     from neurofuzzy.fleet.run import run_fleet
 
@@ -75,8 +76,8 @@ def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path) -> dict:
     def stored(_row):
         loads.append(os.getloadavg()[0])
 
-    run = run_fleet(flights, out=out / "run", n_workers=n_workers, dashboard_address=None, on_start=started,
-                    on_result=stored)
+    run = run_fleet(flights, out=out / "run", stage=stage, n_workers=n_workers, dashboard_address=None,
+                    on_start=started, on_result=stored)
     end = time.perf_counter()
     table = run.table
     if not (table["status"] == "ok").all():
@@ -109,10 +110,11 @@ def main() -> None:
         print(f"screen in process: wall {min(s_wall):.2f} s best / {statistics.median(s_wall):.2f} s median, "
               f"CPU {min(s_cpu):.2f} / {statistics.median(s_cpu):.2f} s", flush=True)
         analyse = None
-        if args.analyse:
-            analyse = _in_process(fdr, "analyse", 1, tmp)[0]
-            print(f"analyse in process: wall {analyse['seconds']:.0f} s, CPU {analyse['cpu_seconds']:.0f} s, "
-                  f"peak RSS {analyse['worker_peak_rss_mb']:.0f} MB", flush=True)
+        if args.analyse:  # on a fresh single worker, as a fleet runs it (its memory is the worker's own)
+            a = _fleet(fdr, 1, 1, tmp / "analyse", stage="analyse")
+            analyse = {"seconds": a["task_wall_s"], "cpu_seconds": a["task_cpu_s"], "worker_peak_rss_mb": a["rss_mb"]}
+            print(f"analyse on one worker: wall {analyse['seconds']:.0f} s, CPU {analyse['cpu_seconds']:.0f} s, "
+                  f"peak RSS {analyse['worker_peak_rss_mb']:.0f} MB, load {a['load']:.1f}", flush=True)
         runs = []
         for n_workers in (1, 2):
             runs.append(_fleet(fdr, args.flights, n_workers, tmp / f"w{n_workers}"))
@@ -121,6 +123,8 @@ def main() -> None:
                   f"(cluster start {r['startup_s']:.1f} s), task wall {r['task_wall_s']:.2f} s / CPU "
                   f"{r['task_cpu_s']:.2f} s, peak RSS {r['rss_mb']:.0f} MB, load {r['load']:.1f}", flush=True)
     speedup = runs[1]["flights_per_min"] / runs[0]["flights_per_min"]
+    # what 2 workers would give with a core each: twice the tasks at their measured CPU cost
+    cpu_speedup = 2.0 * runs[0]["task_cpu_s"] / runs[1]["task_cpu_s"]
     cpu_screen = statistics.median(s_cpu) * per150
     print()
     print("| quantity | measured | target |")
@@ -133,7 +137,8 @@ def main() -> None:
     for r in runs:
         print(f"| screen throughput, {r['workers']} worker(s) | {r['flights_per_min']:.2f} flights/min "
               f"(task wall {r['task_wall_s']:.2f} s, CPU {r['task_cpu_s']:.2f} s; load avg {r['load']:.1f}) | |")
-    print(f"| 2 workers / 1 worker | {speedup:.2f}x | >= 1.8x |")
+    print(f"| 2 workers / 1 worker, wall | {speedup:.2f}x | >= 1.8x |")
+    print(f"| 2 workers / 1 worker, a core each (2 x CPU per task on 1 / on 2) | {cpu_speedup:.2f}x | |")
     print(f"| cluster start (1 / 2 workers) | {runs[0]['startup_s']:.1f} / {runs[1]['startup_s']:.1f} s | |")
     rss = max(r["rss_mb"] for r in runs)
     print(f"| memory per worker (peak RSS, screen) | {rss:.0f} MB | |")

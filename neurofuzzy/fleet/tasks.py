@@ -225,6 +225,21 @@ def _analyse(spec: FlightSpec, config: PipelineConfig, run_dir: Path, tracker: _
     return result.record, result.compat, result.coefficients, result.windshear, plausibility, result
 
 
+def _peak_rss_mb() -> float:
+    """This process's peak resident memory [MB]: Linux's VmHWM (of this process's own memory;
+    ``ru_maxrss`` would carry the peak of the process it was forked from across the exec of a
+    spawned worker), else ``ru_maxrss``."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1024.0  # kB
+    except OSError:
+        pass
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 1024.0 if os.uname().sysname == "Linux" else peak / 2**20  # KiB on Linux, bytes on macOS
+
+
 def _one_line(exc: BaseException) -> str:
     message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
     text = " ".join(str(message).split())
@@ -282,7 +297,6 @@ def run_flight(spec: FlightSpec, config: PipelineConfig, stage: str = "screen", 
         # this process's CPU time (all its threads): the task's cost on a busy machine
         "cpu_seconds": time.process_time() - cpu_started,
         "worker": f"{socket.gethostname()}:{os.getpid()}",
-        # ru_maxrss is in KiB on Linux: the worker process's peak so far
-        "worker_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "worker_peak_rss_mb": _peak_rss_mb(),
     })
     return FlightResult(row, derivatives, distinct)
