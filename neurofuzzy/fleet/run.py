@@ -19,7 +19,8 @@ Output folder ``out``::
 Resume: a flight whose ``results/<flight>.<stage>.json`` holds the same FDR-file digest and
 the same digest of its resolved config (:func:`~neurofuzzy.fleet.tasks.config_digest`) is not
 run again; a changed file or config redoes it. A flight that failed is finished too (it would
-fail again) unless ``retry_failed``. An interrupted run (Ctrl-C, a crash of the client) keeps
+fail again) unless ``retry_failed``; a task the cluster lost (a worker killed, ``failed_stage =
+"cluster"``) is not finished and runs again. An interrupted run (Ctrl-C, a crash of the client) keeps
 every result written so far, and the tables are written for them on the way out.
 """
 
@@ -198,7 +199,7 @@ def run_fleet(
         row = stored.get(spec.flight, {}).get("row")
         finished = (row is not None and digests[spec.flight][0] is not None
                     and (row.get("input_sha256"), row.get("config_sha256")) == digests[spec.flight]
-                    and (row.get("status") == "ok" or not retry_failed))
+                    and (row.get("status") == "ok" or (not retry_failed and row.get("failed_stage") != "cluster")))
         (skipped if finished else todo).append(spec if not finished else spec.flight)
     rows = {name: stored[name]["row"] for name in skipped}
     run = FleetRun(out, stage, fleet_table([]), skipped=skipped)
