@@ -7,14 +7,14 @@ import pandas as pd
 import pytest
 
 from neurofuzzy.__main__ import main
-from neurofuzzy.commands import COMMANDS
+from neurofuzzy.commands import COMMANDS, module_name
 from neurofuzzy.analysis.report import TABLE3_COLUMNS
 from neurofuzzy.analysis.derivatives import TABLE4_COLUMNS
 
 
 def test_every_command_module_has_a_parser_and_a_runner():
     for name in COMMANDS:
-        module = importlib.import_module(f"neurofuzzy.commands.{name}")
+        module = importlib.import_module(module_name(name))
         assert callable(module.add_parser) and callable(module.run), name
 
 

@@ -21,18 +21,3 @@ def module_name(command: str) -> str:
     """The module of a command: ``neurofuzzy.commands.<command with '-' as '_'>``."""
     return f"neurofuzzy.commands.{command.replace('-', '_')}"
 
-
-def _import_by_command_name() -> None:
-    """Make ``neurofuzzy.commands.<command>`` importable by a dashed command name too
-    (``importlib.import_module("neurofuzzy.commands.simulate-fleet")``), for code that imports a
-    command's module by the registry's name. The dashed commands' modules are light: they import
-    their heavy dependencies in ``run``."""
-    import importlib
-    import sys
-
-    for command in COMMANDS:
-        if "-" in command:
-            sys.modules.setdefault(f"{__name__}.{command}", importlib.import_module(module_name(command)))
-
-
-_import_by_command_name()
