@@ -7,7 +7,7 @@ Records: the crosswind scenario (simulated here, seed 2, 163 s) and the A330 cli
 (``../shared/data/a330-climb``). Wind errors are RMS against the simulator's truth over the
 airborne rows after a 5-s start-up [kt]; R^2 of the coefficients against the truth: before, on the
 ``airborne`` rows (what the models were fitted on), after, on the ``model_row`` rows. Prints a
-markdown table (bench/RESULTS-bad-records.md holds one run).
+markdown table (bench/README.md holds one run).
 
     .venv/bin/python bench/bad_records.py        # about 5 minutes on a shared 2-core machine
 """
