@@ -18,8 +18,9 @@ of the fold's fit but not scored (autocorrelated neighbours of the block would o
 into its fit).
 
 Cost per structure: the kernel (elementwise products of cached per-input ``(m, m)`` kernels),
-a Cholesky factor and a triangular inverse (``2 m^3 / 3`` flops), then small solves per fold;
-with several ridges, one eigendecomposition and ``~m^2 (|R| + 2 F)`` per ridge. A structure
+a Cholesky factor and a triangular inverse (``2 m^3 / 3`` flops), then small solves per fold
+(an eigendecomposition, which would serve every ridge at once, costs more than five Cholesky
+factors at these sizes). A structure
 of ``P < m / 2`` parameters goes through the ``(P, P)`` normal matrix instead (``~2 P^2 m``),
 with the residual operator ``I - A (A^T A + lambda I)^{-1} A^T``, which equals ``lambda G``.
 Used by the structure search for tables of up to a few thousand rows.
@@ -124,8 +125,8 @@ class BlockCV:
         the fit on all rows; ``None`` where a factorisation fails.
 
         Solved through the kernel (``m x m``) or, when ``P < m / 2``, the normal matrix
-        (``P x P``, then ``I - S = I - A H^{-1} A^T`` replaces ``lambda G``); one ridge by a
-        Cholesky factor, several by one eigendecomposition.
+        (``P x P``, then ``I - S = I - A H^{-1} A^T`` replaces ``lambda G``), by one Cholesky
+        factor per ridge.
         """
         n_params = math.prod(counts) * (self.k + 1)
         primal = 2 * n_params < self.m
@@ -135,11 +136,7 @@ class BlockCV:
         else:
             design, matrix = None, self.kernel(counts)  # (m, m)
         trace = float(matrix.diagonal().sum())
-        lams = [r * trace / n_params for r in ridges]
-        if len(ridges) == 1:
-            operators = [self._cholesky(matrix, design, lams[0])]
-        else:
-            operators = self._eigen(matrix, design, lams)
+        operators = [self._cholesky(matrix, design, r * trace / n_params) for r in ridges]
         out = []
         for ridge, operator in zip(ridges, operators):
             out.append(None if operator is None else self._evaluate(counts, ridge, *operator))
@@ -194,32 +191,3 @@ class BlockCV:
             return eye - c_r.transpose(1, 2) @ c_r
 
         return block, lambda t: t - c.T @ (c @ t)
-
-    def _eigen(self, matrix, design, lams: list[float]):
-        values, vectors = torch.linalg.eigh(matrix)
-        values = values.clamp_min(0.0)
-        # primal: S = B diag(1 / (e + lambda)) B^T with B = A V; dual: G = Q diag(1 / (e + lambda)) Q^T
-        basis = vectors if design is None else design @ vectors  # (m, n)
-        operators = []
-        for lam in lams:
-            if design is None:
-                scale = lam / (values + lam)  # M = lambda G
-
-                def block(index, scale=scale):
-                    q_r = basis[index]  # (F, w, n)
-                    return (q_r * scale) @ q_r.transpose(1, 2)
-
-                def apply(t, scale=scale):
-                    return basis @ (scale[:, None] * (basis.T @ t))
-            else:
-                scale = 1.0 / (values + lam)
-
-                def block(index, scale=scale):
-                    q_r = basis[index]  # (F, w, n)
-                    eye = torch.eye(index.shape[1], dtype=basis.dtype, device=basis.device)
-                    return eye - (q_r * scale) @ q_r.transpose(1, 2)
-
-                def apply(t, scale=scale):
-                    return t - basis @ (scale[:, None] * (basis.T @ t))
-            operators.append((block, apply))
-        return operators

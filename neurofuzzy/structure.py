@@ -29,9 +29,8 @@ module adds what that greedy rule misses and the choices a user would otherwise 
   falls below 1/e; at most half a block) out of a fold's fit on each side of its block, so
   that the block's correlated neighbours do not leak into its fit.
 - **Ridge by held-out score** (``ridge=None``): the relative ridge of the least-squares solves is
-  chosen on a log grid of decades from 1e-10 to 1e-2 (the points within two decades of the
-  current ridge with the closed-form cross-validation, where one eigendecomposition serves them
-  all; otherwise the two points two decades away) by the held-out score of the accepted
+  chosen on a log grid of decades from 1e-10 to 1e-2 (the current ridge against the points two
+  decades below and above it) by the held-out score of the accepted
   structure, each time the cell count has grown ``_RIDGE_EVERY``-fold and at the end. Larger
   structures extrapolate into the held-out blocks better with a larger ridge (it shrinks poorly
   determined cells towards the global linear fit), so the best ridge grows with the structure.
@@ -41,10 +40,10 @@ blocks; ``"cv"`` scores the pooled out-of-fold predictions of contiguous-block c
 over all rows and fits the chosen model on all rows; ``"train"`` is the paper's mode, R^2 on the
 training rows (it flatters larger models, so only the budgets and the gain test stop it).
 
-Candidates are fitted in a thread pool only where one fit is large enough for the threads to pay
-(``_PARALLEL_MIN_FLOPS``; below it a serial loop is faster, measured in ``bench/structure_search.py``),
-with at most ``n_jobs`` threads (default: ``torch.get_num_threads()``, so a caller's
-``torch.set_num_threads`` limits the search too).
+Candidates are fitted in a thread pool only where one fit is larger than ``_PARALLEL_MIN_FLOPS``
+(below it two threads were measured no faster than a serial loop on the 2-core machine,
+``bench/structure_search.py``), with at most ``n_jobs`` threads (default:
+``torch.get_num_threads()``, so a caller's ``torch.set_num_threads`` limits the search too).
 """
 
 from __future__ import annotations
@@ -69,9 +68,8 @@ from neurofuzzy.metrics import r2_score
 __all__ = ["StructureSearch", "StructureResult"]
 
 _SCORES = ("auto", "val", "cv", "train")
-# Ridge grid of ridge=None, and the ridge the search starts from. Where one factorisation serves
-# all ridges (closed-form cross-validation) the grid points within _RIDGE_STEP decades of the
-# current ridge are tried; where each ridge costs a solve, the two _RIDGE_STEP decades away.
+# Ridge grid of ridge=None, and the ridge the search starts from; a choice tries the two grid
+# points _RIDGE_STEP decades below and above the current ridge.
 _RIDGES = tuple(10.0**e for e in range(-10, -1))
 _START_RIDGE = 1e-8
 _RIDGE_STEP = 2
@@ -82,8 +80,12 @@ _CV_MAX_ROWS = 1000
 # n_folds=None: blocks of at least this many rows, 3 to 10 folds.
 _MIN_BLOCK_ROWS = 20
 _FOLDS_RANGE = (3, 10)
-# Candidates are fitted in threads only when one fit costs at least this many flops.
-_PARALLEL_MIN_FLOPS = 2e8
+# Candidates are fitted in threads only when one fit costs at least this many flops. Measured on
+# the 2-core machine (bench/structure_search.py, torch with one intra-op thread): two threads
+# fitted two candidates 0.8-1.03 times as fast as one after the other, from 1e6 to 3e8 flops
+# per fit (13 inputs x 20,000 rows, 6 x 5 x 6 functions), and the whole 13 x 20,000 search took
+# 7.3 s against 5.4 s; so no size measured pays, and the pool starts above them.
+_PARALLEL_MIN_FLOPS = 1e9
 # Fewest rows to fit per consequent parameter: a held-out score detects an overfitted
 # candidate (the ridge keeps an under-determined one near the global linear fit), the training
 # score does not.
@@ -177,6 +179,12 @@ class _Candidate:
     warnings: list[str] = field(default_factory=list)
 
 
+def _ridge_neighbours(current: float) -> list[float]:
+    """The points of ``_RIDGES`` ``_RIDGE_STEP`` decades below and above ``current``."""
+    i = min(range(len(_RIDGES)), key=lambda j: abs(math.log(_RIDGES[j] / current)))
+    return [_RIDGES[j] for j in (i - _RIDGE_STEP, i + _RIDGE_STEP) if 0 <= j < len(_RIDGES)]
+
+
 def _constant_target(y: torch.Tensor) -> None:
     """R^2 (Eq. 6) is undefined for a constant target: refuse it before any fit."""
     if bool((y == y[0]).all()):
@@ -208,10 +216,7 @@ def _correlation_length(x: torch.Tensor, y: torch.Tensor) -> int:
 class _KernelScorer:
     """``score="cv"`` on a small table: every fold from one factorisation (``BlockCV``)."""
 
-    @staticmethod
-    def ridges(current: float) -> list[float]:
-        i = min(range(len(_RIDGES)), key=lambda j: abs(math.log(_RIDGES[j] / current)))
-        return list(_RIDGES[max(0, i - _RIDGE_STEP):i + _RIDGE_STEP + 1])
+    ridges = staticmethod(lambda current: _ridge_neighbours(current))
 
     def __init__(self, data: dict, folds, gap: int):
         self.data = data
@@ -266,10 +271,7 @@ class _FitScorer:
     """``score="val"``/``"train"``, and ``"cv"`` on a large table: one least-squares fit per
     candidate (and per fold)."""
 
-    @staticmethod
-    def ridges(current: float) -> list[float]:
-        i = min(range(len(_RIDGES)), key=lambda j: abs(math.log(_RIDGES[j] / current)))
-        return [_RIDGES[j] for j in (i - _RIDGE_STEP, i + _RIDGE_STEP) if 0 <= j < len(_RIDGES)]
+    ridges = staticmethod(lambda current: _ridge_neighbours(current))
 
     def __init__(self, search, data: dict, folds, gap: int):
         self.search, self.data, self.folds, self.gap = search, data, folds, gap
