@@ -12,25 +12,29 @@ module adds what that greedy rule misses and the choices a user would otherwise 
 - **Lazy evaluation.** The candidates of a step are fitted in decreasing order of their gain
   at the last step they were fitted; once the best fresh gain beats every remaining stale gain
   the step is decided. Inputs that gained nothing (pure noise) are refitted only when the search
-  stalls, so each step costs about one fit per input that carries structure.
+  stalls, and then an input still at one function is fitted in full only where a residual proxy
+  (an FLM of that input alone fitted to the current model's residuals, scored held out) explains
+  at least ``_PROXY_SHARE * min_rel_gain`` of the held-out residual variance. Each step so costs
+  about one fit per input that carries structure.
 - **Gain test.** A candidate is accepted when it gains at least ``min_gain`` (absolute R^2) and
   removes at least ``min_rel_gain`` of the unexplained held-out variance ``1 - R^2``: the growth
   is bounded by held-out R^2 and does not chase the sampling noise of the score on noise inputs.
-- **Held-out score by rule** (``score="auto"``): tables of up to ``_CV_MAX_ROWS`` rows are scored
-  by contiguous-block cross-validation over all rows (``"cv"``, in closed form from one
-  factorisation per structure: ``neurofuzzy._heldout``), larger ones on the dataset's validation
-  blocks (``"val"``), which is then accurate enough and several times cheaper. ``n_folds=None``
-  gives 10 blocks (fewer on tables under ``10 * _MIN_BLOCK_ROWS`` rows, at least 3): each fold's
-  fit then sees 90 % of the rows, close to the final fit. The closed form holds out a second
-  partition too, shifted by half a block, and scores the mean over both (each row is held out
-  twice): on Mackey-Glass this halves the spread of the chosen structure's test RMSE over
-  ``n_folds`` 3 to 10 (``bench/RESULTS-structure.md``). Against autocorrelation ``gap=None`` leaves one correlation
-  length of rows (the first lag at which the autocorrelation of the linear model's residuals
-  falls below 1/e; at most half a block) out of a fold's fit on each side of its block, so
-  that the block's correlated neighbours do not leak into its fit.
-- **Ridge by held-out score** (``ridge=None``): the relative ridge of the least-squares solves is
-  chosen on a log grid of decades from 1e-10 to 1e-2 (the current ridge against the points two
-  decades below and above it) by the held-out score of the accepted
+- **Held-out score by rule** (``score="auto"``): tables of up to ``_CV_MAX_ROWS`` rows are
+  scored by contiguous-block cross-validation over all rows (``"cv"``, in closed form from one
+  factorisation per structure: ``neurofuzzy._heldout``), larger ones on the dataset's
+  validation blocks (``"val"``), which is then accurate enough and several times cheaper.
+  ``n_folds=None`` gives 10 blocks (fewer on tables under ``10 * _MIN_BLOCK_ROWS`` rows, at
+  least 3): each fold's fit then sees 90 % of the rows, close to the final fit. The closed form
+  also holds out a second partition, shifted by half a block, and scores all held-out
+  predictions together (each row is held out twice); on Mackey-Glass this narrows the test RMSE
+  of the chosen structure over ``n_folds`` 3 to 10 from 0.00116-0.00157 to 0.00120-0.00148.
+  Against autocorrelation ``gap=None`` leaves one correlation length of rows (the first lag at
+  which the autocorrelation of the linear model's residuals falls below 1/e; at most half a
+  block) out of a fold's fit on each side of its block, so that the block's correlated
+  neighbours do not leak into its fit.
+- **Ridge by held-out score** (``ridge=None``, held-out scores only): the relative ridge of the
+  least-squares solves is chosen on a log grid of decades from 1e-10 to 1e-2, the current ridge
+  against the points two decades below and above it, by the held-out score of the accepted
   structure, each time the cell count has grown ``_RIDGE_EVERY``-fold and at the end. Larger
   structures extrapolate into the held-out blocks better with a larger ridge (it shrinks poorly
   determined cells towards the global linear fit), so the best ridge grows with the structure.
