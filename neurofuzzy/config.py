@@ -216,17 +216,21 @@ def onto_defaults(defaults, raw: Mapping) -> dict:
     return merged
 
 
-def to_plain(value):
-    """A config (dataclasses, paths, tuples) as plain YAML-ready data: dicts, lists, strings, numbers."""
+def to_plain(value, leaf: Callable[[Any], Any] | None = None):
+    """A config (dataclasses, paths, tuples) as plain YAML-ready data: dicts, lists, strings, numbers.
+
+    ``leaf``: applied to every value that is not a dataclass, path, sequence or mapping (e.g. to
+    describe a DataFrame instead of writing it out).
+    """
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return {f.name: to_plain(getattr(value, f.name), leaf) for f in dataclasses.fields(value)}
     if isinstance(value, Path):
         return str(value)
     if isinstance(value, (list, tuple)):
-        return [to_plain(v) for v in value]
+        return [to_plain(v, leaf) for v in value]
     if isinstance(value, Mapping):
-        return {k: to_plain(v) for k, v in value.items()}
-    return value
+        return {k: to_plain(v, leaf) for k, v in value.items()}
+    return value if leaf is None else leaf(value)
 
 
 class _Loader(yaml.SafeLoader):

@@ -23,7 +23,8 @@ import pandas as pd
 import torch
 
 from neurofuzzy._paths import check_run_name
-from neurofuzzy.config import ConfigError, ConfigTypeError, apply_overrides, from_mapping, parse_override, read_yaml
+from neurofuzzy.config import (ConfigError, ConfigTypeError, apply_overrides, from_mapping, parse_override,
+                               read_yaml, to_plain)
 from neurofuzzy.ffnn import ACTIVATIONS
 
 __all__ = [
@@ -279,19 +280,9 @@ def config_to_dict(config: RunConfig, *, keep_frames: bool = False) -> dict:
     """The config as plain YAML-ready data. A DataFrame in ``data`` becomes a description
     string (``"<DataFrame 500 rows x 5 columns>"``) unless ``keep_frames``; paths become strings."""
 
-    def plain(value):
-        if dataclasses.is_dataclass(value):
-            return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-        if isinstance(value, pd.DataFrame):
-            if keep_frames:
-                return value
+    def frame(value):
+        if isinstance(value, pd.DataFrame) and not keep_frames:
             return f"<DataFrame {value.shape[0]} rows x {value.shape[1]} columns>"
-        if isinstance(value, Path):
-            return str(value)
-        if isinstance(value, (list, tuple)):
-            return [plain(v) for v in value]
-        if isinstance(value, dict):
-            return {k: plain(v) for k, v in value.items()}
         return value
 
-    return plain(config)
+    return to_plain(config, frame)
