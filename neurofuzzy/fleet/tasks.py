@@ -5,7 +5,8 @@
   :func:`~neurofuzzy.pipeline.stages.coefficients_stage` and
   :func:`~neurofuzzy.pipeline.stages.windshear_stage`, with the same config sections
   ``analyse`` gives them, plus the plausibility cross-checks
-  (:func:`~neurofuzzy.flight.plausibility.check_plausibility`, reported, not enforced); nothing is
+  (:func:`~neurofuzzy.flight.plausibility.check_plausibility`, as ``read_stage`` ran them: certain
+  findings stop the flight, suspect ones are counted); nothing is
   written.
 - ``analyse``: :func:`~neurofuzzy.pipeline.stages.analyse` itself into the flight's run folder,
   and the derivatives along the path (the path model's, ``ModelAnalysis.histories``) with the
@@ -197,12 +198,10 @@ class _StageTracker:
 
 def _screen(spec: FlightSpec, config: PipelineConfig, tracker: _StageTracker):
     from neurofuzzy._threads import torch_threads
-    from neurofuzzy.flight.plausibility import check_plausibility
     from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage, windshear_stage
 
     tracker.current = "read"
     read = read_stage(spec.path, config.record)
-    plausibility = check_plausibility(read.record, read.aircraft)
     with torch_threads(config.threads):
         tracker.current = "compat"
         compat = compat_stage(read, config.compat)
@@ -210,19 +209,16 @@ def _screen(spec: FlightSpec, config: PipelineConfig, tracker: _StageTracker):
         coefficients = coefficients_stage(read, compat, config.coefficients)
         tracker.current = "windshear"
         windshear = windshear_stage(compat.state, config.windshear)
-    return read, compat, coefficients, windshear, plausibility, None
+    return read, compat, coefficients, windshear, read.plausibility, None
 
 
 def _analyse(spec: FlightSpec, config: PipelineConfig, run_dir: Path, tracker: _StageTracker):
-    from neurofuzzy.flight.plausibility import check_plausibility
     from neurofuzzy.pipeline.stages import analyse
 
     if run_dir.exists():
         shutil.rmtree(run_dir)  # a redone flight starts from an empty run folder
     result = analyse(spec.path, config, run_dir=run_dir, observer=tracker)
-    tracker.current = "fleet"
-    plausibility = check_plausibility(result.record.record, result.record.aircraft)
-    return result.record, result.compat, result.coefficients, result.windshear, plausibility, result
+    return result.record, result.compat, result.coefficients, result.windshear, result.record.plausibility, result
 
 
 def _peak_rss_mb() -> float:

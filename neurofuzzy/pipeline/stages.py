@@ -55,7 +55,7 @@ from neurofuzzy.flight.coefficients import CoefficientOptions, extract_coefficie
 from neurofuzzy.flight.compat import CompatOptions, reconstruct, wind_table
 from neurofuzzy.flight.fdr import FDRRecord, read_fdr
 from neurofuzzy.flight.figures import flight_data_figure, heading_figure, trajectory_figure
-from neurofuzzy.flight.plausibility import check_plausibility, enforce_plausibility
+from neurofuzzy.flight.plausibility import PlausibilityReport, check_plausibility, enforce_plausibility
 from neurofuzzy.pipeline.config import (
     COEFFICIENTS,
     ModelRunTemplate,
@@ -140,10 +140,12 @@ class Truth:
 
 @dataclass
 class RecordStage:
-    """The record read through its mapping (SI channels) and the aircraft it is analysed with."""
+    """The record read through its mapping (SI channels), the aircraft it is analysed with, and
+    the cross-checks of its channels (``plausibility``; its certain findings stopped the read)."""
 
     record: FDRRecord
     aircraft: Aircraft
+    plausibility: PlausibilityReport | None = None
     diagnostics: dict = field(default_factory=dict)
 
 
@@ -260,7 +262,7 @@ def read_stage(fdr: str | Path | pd.DataFrame, config: RecordConfig | None = Non
                      for name, ch in record.channels.items()},
         "meta": {k: v for k, v in record.meta.items() if isinstance(v, (str, int, float, bool, type(None)))},
     }
-    return RecordStage(record, aircraft, _plain(diagnostics))
+    return RecordStage(record, aircraft, plausibility, _plain(diagnostics))
 
 
 def compat_stage(read: RecordStage, options: CompatOptions | None = None) -> CompatStage:
