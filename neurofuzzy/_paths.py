@@ -45,3 +45,15 @@ def new_run_dir(runs_dir: Path, name: str) -> Path:
         except FileExistsError:
             n += 1
             candidate = runs_dir / f"{name}-{n}"
+
+
+#: The file that marks a run folder whose run failed; it holds the error line.
+FAILED = "FAILED"
+
+
+def mark_failed(run_dir: Path, line: str) -> None:
+    """Write ``FAILED`` with ``line`` into the run folder (where it can still be written)."""
+    try:
+        (Path(run_dir) / FAILED).write_text(line + "\n")
+    except OSError:
+        pass  # an unwritable folder keeps its error on the console only

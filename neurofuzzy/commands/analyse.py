@@ -18,6 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from neurofuzzy._paths import mark_failed
 from neurofuzzy.commands import COMMANDS
 from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line, plain
 from neurofuzzy.commands._options import add_config_arguments, add_record_arguments, output_folder, resolve_config
@@ -49,7 +50,7 @@ def print_closing(result, steps: StepPrinter) -> None:
 
 def failed(run_dir: Path, line: str) -> int:
     """Mark the run folder failed (a ``FAILED`` file with the error) and print the error line."""
-    (run_dir / "FAILED").write_text(line + "\n")
+    mark_failed(run_dir, line)
     print(line, file=sys.stderr)
     print(f"(run folder {run_dir} marked FAILED; it holds what was written before the failure)", file=sys.stderr)
     return 2

@@ -41,7 +41,7 @@ from torch import nn
 from tqdm.auto import tqdm
 
 import neurofuzzy as nf
-from neurofuzzy._paths import new_run_dir
+from neurofuzzy._paths import FAILED, mark_failed, new_run_dir
 from neurofuzzy.config import ConfigTypeError
 from neurofuzzy.dataset import ColumnError
 from neurofuzzy.export import save_model
@@ -53,7 +53,6 @@ from neurofuzzy.training import FitDivergedError
 __all__ = ["run", "RunResult", "RunInterrupted", "RunAborted", "build_dataset"]
 
 CHECKPOINT = "checkpoint.pt"
-FAILED = "FAILED"
 ITERATIVE = ("adam", "lbfgs", "lm")
 
 
@@ -122,11 +121,11 @@ def run(config=None, *, overrides: list[str] | None = None, resume=None, progres
     except KeyboardInterrupt as exc:
         resumable = (run_dir / CHECKPOINT).is_file()
         if not resumable:
-            _mark_failed(run_dir, "interrupted (Ctrl-C) before the first checkpoint; nothing to resume")
+            mark_failed(run_dir, "interrupted (Ctrl-C) before the first checkpoint; nothing to resume")
         raise RunAborted(run_dir, resumable) from exc
     except Exception as exc:
         if resume is None:
-            _mark_failed(run_dir, _one_line(exc))
+            mark_failed(run_dir, _one_line(exc))
         elif previous is not None:
             written.write_text(previous)  # a failed resume leaves the folder as it found it
         raise
@@ -135,14 +134,6 @@ def run(config=None, *, overrides: list[str] | None = None, resume=None, progres
 def _one_line(exc: BaseException) -> str:
     """``Type: message`` on one line."""
     return f"{type(exc).__name__}: " + " ".join(line.strip() for line in str(exc).splitlines())
-
-
-def _mark_failed(run_dir: Path, line: str) -> None:
-    """Write ``FAILED`` with ``line`` into the run folder (where it can still be written)."""
-    try:
-        (run_dir / FAILED).write_text(line + "\n")
-    except OSError:
-        pass
 
 
 def _claim_run_dir(cfg: RunConfig) -> Path:
