@@ -148,6 +148,28 @@ def test_envelope_config_and_input_errors():
 # ----------------------------------------------------------------------------------------------
 
 
+def test_the_config_digest_follows_the_contents_of_the_mapping_and_aircraft_files(tmp_path):
+    """A resumed fleet redoes a flight when the mapping or aircraft file its config names is
+    edited, though the config (which holds only their paths) is the same."""
+    from dataclasses import replace
+
+    from neurofuzzy.fleet.tasks import config_digest
+    from neurofuzzy.flight.aircraft import AIRCRAFT_DIR
+    from neurofuzzy.flight.fdr import MAPPING_DIR
+
+    aircraft, mapping = tmp_path / "type.yaml", tmp_path / "layout.yaml"
+    aircraft.write_text((AIRCRAFT_DIR / "737.yaml").read_text())
+    mapping.write_text((MAPPING_DIR / "a330.yaml").read_text())
+    config = load_pipeline_config(None)
+    config = config.replace(record=replace(config.record, aircraft=str(aircraft), mapping=str(mapping)))
+    digests = [config_digest(config, "screen")]
+    assert config_digest(config, "screen") == digests[0]
+    for path in (aircraft, mapping):
+        path.write_text(path.read_text() + "\n# edited\n")
+        digests.append(config_digest(config, "screen"))
+    assert len(set(digests)) == 3
+
+
 def test_the_fleet_table_has_one_schema_through_parquet(tmp_path):
     from neurofuzzy.fleet.table import write_table
 

@@ -37,6 +37,8 @@ import numpy as np
 import pandas as pd
 
 from neurofuzzy.fleet.manifest import FlightSpec
+from neurofuzzy.flight.aircraft import aircraft_path
+from neurofuzzy.flight.fdr import mapping_path
 from neurofuzzy.flight.units import DEG_PER_RAD, FOOT, KNOT
 from neurofuzzy.pipeline.config import PipelineConfig, config_to_dict
 
@@ -73,11 +75,24 @@ def flight_config(config: PipelineConfig, spec: FlightSpec) -> PipelineConfig:
 
 
 def config_digest(config: PipelineConfig, stage: str) -> str:
-    """SHA-256 of the resolved config (every default written out) and the stage: a result
-    made with another config, or for another stage, is redone."""
-    payload = json.dumps({"stage": stage, "row_version": _ROW_VERSION, "config": config_to_dict(config)},
-                         sort_keys=True, default=str)
+    """SHA-256 of the resolved config (every default written out), of the contents of the
+    mapping and aircraft files it names, and of the stage: a result made with another config,
+    an edited mapping or aircraft file, or for another stage, is redone."""
+    record = config.record
+    files = {"mapping": None if record.mapping is None else _named_file_digest(mapping_path, record.mapping),
+             "aircraft": _named_file_digest(aircraft_path, record.aircraft)}
+    payload = json.dumps({"stage": stage, "row_version": _ROW_VERSION, "config": config_to_dict(config),
+                          "files": files}, sort_keys=True, default=str)
     return hashlib.sha256(payload.encode()).hexdigest()
+
+
+def _named_file_digest(resolve, name) -> str | None:
+    """The digest of the file a config names (``None`` where it does not resolve: the task
+    itself then fails with the loader's error, recorded in its row)."""
+    try:
+        return file_digest(resolve(name))
+    except (ValueError, OSError):
+        return None
 
 
 def file_digest(path: str | Path) -> str | None:

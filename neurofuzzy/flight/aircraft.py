@@ -34,6 +34,7 @@ __all__ = [
     "Prior",
     "TurbineThrustModel",
     "load_aircraft",
+    "aircraft_path",
     "check_aircraft_type",
     "types_match",
     "AIRCRAFT_DIR",
@@ -361,13 +362,24 @@ def load_aircraft(aircraft: Aircraft | str | Path | None = None) -> Aircraft:
         raise TypeError(
             f"aircraft must be an Aircraft, a path to a YAML file, a built-in name or None, got {aircraft!r}"
         )
+    path = aircraft_path(aircraft)
+    return _build(read_yaml(path, "aircraft config"), str(path))
+
+
+def aircraft_path(aircraft: str | Path | None = None) -> Path:
+    """The YAML file of an aircraft config given as a path, a built-in name
+    (``configs/aircraft/<name>.yaml``) or ``None`` (the JSBSim 737).
+
+    Raises:
+        FileNotFoundError: no such file or built-in name (the message lists the built-ins).
+    """
     path = DEFAULT_AIRCRAFT if aircraft is None else Path(aircraft)
     if not path.is_file() and isinstance(aircraft, str) and (AIRCRAFT_DIR / f"{aircraft}.yaml").is_file():
         path = AIRCRAFT_DIR / f"{aircraft}.yaml"
     if not path.is_file():
         builtin = sorted(p.stem for p in AIRCRAFT_DIR.glob("*.yaml"))
         raise FileNotFoundError(f"aircraft config {str(path)!r} does not exist (built-in: {builtin})")
-    return _build(read_yaml(path, "aircraft config"), str(path))
+    return path
 
 
 # ----------------------------------------------------------------------------------------------

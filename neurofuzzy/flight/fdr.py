@@ -58,6 +58,7 @@ __all__ = [
     "RunwayInfo",
     "ValidationConfig",
     "load_mapping",
+    "mapping_path",
     "read_fdr",
     "write_fdr",
     "MANDATORY_CHANNELS",
@@ -442,6 +443,17 @@ def load_mapping(mapping: str | Path | Mapping[str, Any] | FDRMapping) -> FDRMap
         return FDRMapping.from_dict(mapping)
     if not isinstance(mapping, (str, Path)):
         raise TypeError(f"mapping must be a built-in name, a YAML path, a dict or an FDRMapping, got {mapping!r}")
+    path = mapping_path(mapping)
+    return FDRMapping.from_dict(read_yaml(path, "FDR mapping"), where=str(path))
+
+
+def mapping_path(mapping: str | Path) -> Path:
+    """The YAML file of a mapping given as a built-in name (no suffix: ``configs/fdr/<name>.yaml``)
+    or a path.
+
+    Raises:
+        ValueError: an unknown built-in name (listing them). FileNotFoundError: no such file.
+    """
     path = Path(mapping)
     if not path.suffix:
         path = MAPPING_DIR / f"{mapping}.yaml"
@@ -450,7 +462,7 @@ def load_mapping(mapping: str | Path | Mapping[str, Any] | FDRMapping) -> FDRMap
             raise ValueError(f"unknown FDR mapping {str(mapping)!r}; built-in: {builtin}, or a YAML path")
     if not path.is_file():
         raise FileNotFoundError(f"FDR mapping file {path} does not exist")
-    return FDRMapping.from_dict(read_yaml(path, "FDR mapping"), where=str(path))
+    return path
 
 
 # ----------------------------------------------------------------------------------------------
