@@ -391,11 +391,14 @@ def test_end_to_end_fitted_flm_saved_and_loaded(tmp_path):
 def test_ffnn_seed_ensemble_members_differ_and_bracket_the_slope():
     from neurofuzzy.analysis.ensemble import ffnn_ensemble
     from neurofuzzy.ffnn import FFNN
+    from neurofuzzy.training import fit_iterative
 
     x = torch.linspace(-0.2, 0.2, 200, dtype=torch.float64)[:, None]
     y = 3.0 * x[:, 0] + 0.01 * torch.sin(40 * x[:, 0])
     net = FFNN(1, hidden=(6,), x_min=x.min(0).values, x_max=x.max(0).values, input_names=["alpha"],
                dtype=torch.float64)
+    # the central model is fitted first, as the pipeline's is: the band is built around it
+    fit_iterative(net, x, y, seed=4, method="lbfgs", iterations=15)
     central = Wrapped(net, {"alpha": (-0.2, 0.2)})
     ensemble = ffnn_ensemble(central, x, y, n_members=3, seed=5, method="lbfgs", iterations=15)
     weights = [next(m.module.parameters()).detach().clone() for m in ensemble.members]

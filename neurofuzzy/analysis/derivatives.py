@@ -326,8 +326,8 @@ def derivative(
 ) -> pd.DataFrame:
     """One derivative at each condition: DataFrame ``(B, 3)`` with ``estimate``, ``lower``, ``upper``.
 
-    For a :class:`ModelEnsemble` the band is ``band`` (default 5-95 %) over its members and the
-    estimate is the central model's value; for a single model ``lower``/``upper`` are NaN
+    For a :class:`ModelEnsemble` the band is ``band`` (default 5-95 %) over its members, widened
+    to contain the estimate, the central model's value; for a single model ``lower``/``upper`` are NaN
     (no ensemble, no band). ``method`` is ``"central"`` or ``"autograd"``.
     """
     spec = derivative_spec(name)
@@ -339,7 +339,7 @@ def derivative(
             [_single_derivative(m, columns, spec, method=method, delta=delta, lengths=lengths)
              for m in model.members]
         )  # (M, B)
-        lower, upper = (band or model.band).interval(samples)
+        lower, upper = (band or model.band).interval(samples, centre=estimate)
     else:
         estimate = _single_derivative(model, columns, spec, method=method, delta=delta, lengths=lengths)
         lower = upper = np.full_like(estimate, np.nan)

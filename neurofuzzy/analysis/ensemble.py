@@ -3,7 +3,8 @@
 An ensemble is a central model (the one fitted on all training rows) and members refitted on
 block-bootstrap resamples of the training rows (contiguous time blocks, because flight data
 are autocorrelated) or refitted from other random initialisations (FFNN seeds). The spread
-of a derivative over the members is its band. A derivative is called *identifiable* only if the
+of a derivative over the members, widened where needed to contain the central model's own value
+(:meth:`BandConfig.interval` with ``centre``), is its band. A derivative is called *identifiable* only if the
 band is narrow relative to the value and the input it is taken with was actually excited in the
 training data (its range over the training rows, the model's envelope, spans several
 perturbation steps). A model given without an ensemble has no band and is never called
@@ -51,7 +52,10 @@ class BandConfig:
     """How a band is taken over ensemble samples.
 
     ``kind="quantile"``: the ``lower_quantile``-``upper_quantile`` interval (default 5-95 %);
-    ``kind="sigma"``: mean +- ``n_sigma`` standard deviations.
+    ``kind="sigma"``: mean +- ``n_sigma`` standard deviations. Given the primary model's value
+    (``centre``), the band is built around it: the interval over the refits, widened to reach the
+    primary value where it lies outside (a primary model at the edge of its refits, as a FFNN
+    trained once is beside its seed ensemble, must still lie inside its own band).
     """
 
     kind: str = "quantile"
@@ -70,17 +74,25 @@ class BandConfig:
         if not self.n_sigma > 0:
             raise ValueError(f"BandConfig: n_sigma must be positive, got {self.n_sigma!r}")
 
-    def interval(self, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``samples: (M, B)`` (M members) -> ``(lower (B,), upper (B,))``."""
+    def interval(self, samples: np.ndarray, centre: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``samples: (M, B)`` (M refits), ``centre: (B,)`` (the primary model, optional) ->
+        ``(lower (B,), upper (B,))``, with ``lower <= centre <= upper`` where a centre is given."""
         samples = np.asarray(samples, dtype=np.float64)
         if samples.ndim != 2 or samples.shape[0] < 2:
             raise ValueError(f"BandConfig.interval: need samples of shape (M >= 2, B), got {samples.shape}")
         if self.kind == "quantile":
             lower, upper = np.quantile(samples, [self.lower_quantile, self.upper_quantile], axis=0)
+        else:
+            mean = samples.mean(axis=0)
+            spread = self.n_sigma * samples.std(axis=0, ddof=1)
+            lower, upper = mean - spread, mean + spread
+        if centre is None:
             return lower, upper
-        mean = samples.mean(axis=0)
-        spread = self.n_sigma * samples.std(axis=0, ddof=1)
-        return mean - spread, mean + spread
+        centre = np.asarray(centre, dtype=np.float64)
+        if centre.shape != lower.shape:
+            raise ValueError(f"BandConfig.interval: centre has shape {centre.shape}, the samples' band {lower.shape}")
+        # the band around the primary model: [min(lower, centre), max(upper, centre)]
+        return np.fmin(lower, centre), np.fmax(upper, centre)
 
 
 @dataclass(frozen=True)

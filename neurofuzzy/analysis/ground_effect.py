@@ -211,5 +211,5 @@ def ground_effect(
             members = [quantities(coefficient, member) for member in model.members]
             for name in members[0]:
                 samples = np.stack([member[name] for member in members])  # (M, 4 H)
-                out[f"{name}_lower"], out[f"{name}_upper"] = model.band.interval(samples)
+                out[f"{name}_lower"], out[f"{name}_upper"] = model.band.interval(samples, centre=out[name])
     return out

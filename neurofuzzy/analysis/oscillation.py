@@ -344,5 +344,5 @@ def oscillatory_derivatives(
         out[name] = central[part].to_numpy()
         if members:
             samples = np.stack([member[part].to_numpy() for member in members])  # (M, B)
-            out[f"{name}_lower"], out[f"{name}_upper"] = model.band.interval(samples)
+            out[f"{name}_lower"], out[f"{name}_upper"] = model.band.interval(samples, centre=out[name])
     return pd.DataFrame(out, index=conditions.index)
