@@ -18,11 +18,12 @@ of the fold's fit but not scored (autocorrelated neighbours of the block would o
 into its fit).
 
 Cost per structure: the kernel (elementwise products of cached per-input ``(m, m)`` kernels),
-a Cholesky factor and a triangular inverse (``2 m^3 / 3`` flops), then small solves per fold
-(an eigendecomposition, which would serve every ridge at once, costs more than five Cholesky
-factors at these sizes). A structure
-of ``P < m / 2`` parameters goes through the ``(P, P)`` normal matrix instead (``~2 P^2 m``),
-with the residual operator ``I - A (A^T A + lambda I)^{-1} A^T``, which equals ``lambda G``.
+a Cholesky factor and the inverse from it (``m^3`` flops; 4-7 ms at ``m = 500`` on the
+project's machine), then one small solve per fold (an eigendecomposition, which would serve
+every ridge at once, costs more than five Cholesky factors at these sizes). A structure of
+``P < m / 2`` parameters goes through the ``(P, P)`` normal matrix instead (``~3 P^2 m``), with
+the residual operator ``I - A (A^T A + lambda I)^{-1} A^T``, which equals ``lambda G``; its
+fold solves are ``(P, P)`` by the Woodbury identity where ``P`` is below a fold's width.
 Used by the structure search for tables of up to a few thousand rows.
 """
 
@@ -60,6 +61,7 @@ class BlockCV:
         coverage = sum(hi - lo for lo, hi in folds) / m  # times each row is held out
         self.sst = coverage * float(((self.y - self.y.mean()) ** 2).sum())
         self._linear = self.u @ self.u.T  # (m, m) = X X^T
+        self._grades: dict[tuple[int, int], torch.Tensor] = {}
         self._inputs: dict[tuple[int, int], torch.Tensor] = {}
         self._target_cache: dict[float, torch.Tensor] = {}
         # residual y - y_hat of the fit on all rows, per scored (counts, ridge)
@@ -82,11 +84,18 @@ class BlockCV:
             u_r, y_r = self.u[a:b], self.y[a:b]
             self._fold_linear.append((gram - u_r.T @ u_r, rhs - u_r.T @ y_r))
 
+    def _input_grades(self, r: int, n_mfs: int) -> torch.Tensor:
+        """``Phi_r`` ``(m, n_mfs)``: grades of ``n_mfs`` evenly spaced functions on input ``r``."""
+        key = (r, n_mfs)
+        if key not in self._grades:
+            self._grades[key] = TriangularPartition(n_mfs)(self.z[:, r])
+        return self._grades[key]
+
     def _input_kernel(self, r: int, n_mfs: int) -> torch.Tensor:
         """``Phi_r Phi_r^T`` ``(m, m)`` of ``n_mfs`` evenly spaced functions on input ``r``."""
         key = (r, n_mfs)
         if key not in self._inputs:
-            phi = TriangularPartition(n_mfs)(self.z[:, r])  # (m, N)
+            phi = self._input_grades(r, n_mfs)  # (m, N)
             self._inputs[key] = phi @ phi.T
         return self._inputs[key]
 
@@ -116,7 +125,7 @@ class BlockCV:
         w = torch.ones(self.m, 1, dtype=torch.float64, device=self.z.device)
         for r, n in enumerate(counts):
             if n > 1:
-                grades = TriangularPartition(n)(self.z[:, r])  # (m, N_r)
+                grades = self._input_grades(r, n)  # (m, N_r)
                 w = (w[:, :, None] * grades[:, None, :]).reshape(self.m, -1)  # row-major cells
         return (w[:, :, None] * self.u[:, None, :]).reshape(self.m, -1)  # (m, n_cells * (k + 1))
 
@@ -142,52 +151,60 @@ class BlockCV:
             out.append(None if operator is None else self._evaluate(counts, ridge, *operator))
         return out
 
-    def _evaluate(self, counts, ridge: float, block, apply) -> tuple[float, float]:
+    def _evaluate(self, counts, ridge: float, held, apply) -> tuple[float, float]:
         """R^2 of the pooled out-of-fold and of the full fit, given the residual operator
-        ``M = I - S`` (``S`` the hat matrix of the fit on all rows): ``block(index) = M_RR`` for
-        the removed rows ``index (F, w)`` of every fold (``(F, w, w)``) and ``apply(t) = M t``.
-        Held out: ``t_R - mu_R = M_RR^{-1} (M t)_R``."""
+        ``M = I - S`` (``S`` the hat matrix of the fit on all rows): ``apply(t) = M t`` and
+        ``held(b) = M_RR^{-1} b`` for the removed rows of every fold (``b (F, w)``, zero on the
+        padding). Held out: ``t_R - mu_R = M_RR^{-1} (M t)_R``."""
         targets = self._targets(ridge)
         m_t = apply(targets)  # (m, F + 1)
         folds = torch.arange(len(self.folds), device=m_t.device)
-        blocks = block(self._index)  # (F, w, w)
-        # padding rows and columns of the shorter folds: identity, zero right-hand side
-        pad = ~self._valid
-        blocks = blocks.masked_fill(pad[:, :, None] | pad[:, None, :], 0.0)
-        blocks = blocks + torch.diag_embed(pad.to(blocks.dtype))
-        rhs = m_t[self._index, folds[:, None]].masked_fill(pad, 0.0)  # (F, w)
-        residual = torch.linalg.solve(blocks, rhs[:, :, None])[:, :, 0]  # (F, w)
+        rhs = m_t[self._index, folds[:, None]].masked_fill(~self._valid, 0.0)  # (F, w)
+        residual = held(rhs)  # (F, w)
         sse = float((residual[self._scored] ** 2).sum())
         self.residuals[(tuple(counts), ridge)] = m_t[:, -1]
         # Eq. 6: R^2 = 1 - SSE / SST; the full fit's residual is M t
         return 1.0 - sse / self.sst, 1.0 - float((m_t[:, -1] ** 2).sum()) / self.sst
 
+    def _solve_blocks(self, blocks: torch.Tensor, rhs: torch.Tensor) -> torch.Tensor:
+        """``blocks^{-1} rhs`` for the ``(F, w, w)`` blocks ``M_RR`` (symmetric positive definite
+        for a positive ridge), the padding rows and columns replaced by the identity."""
+        pad = ~self._valid
+        blocks = blocks.masked_fill(pad[:, :, None] | pad[:, None, :], 0.0)
+        blocks = blocks + torch.diag_embed(pad.to(blocks.dtype))
+        return torch.linalg.solve(blocks, rhs[:, :, None])[:, :, 0]
+
     def _cholesky(self, matrix, design, lam: float):
+        """``(held, apply)`` of ``_evaluate`` for the ridge ``lam``, or ``None`` where the factor
+        of ``matrix + lam I`` fails."""
         h = matrix.clone()
         h.diagonal().add_(lam)
         factor, info = torch.linalg.cholesky_ex(h)
         if int(info) != 0:
             return None
+        index = self._index
         if design is None:
-            # M = lambda G, G = W^T W with W = L^{-1} lower triangular (so W_{:, R} = 0 above R)
-            eye = torch.eye(self.m, dtype=h.dtype, device=h.device)
-            w = torch.linalg.solve_triangular(factor, eye, upper=False)  # (m, m)
-
-            def block(index):
-                out = torch.empty(index.shape[0], index.shape[1], index.shape[1], dtype=w.dtype,
-                                  device=w.device)
-                for f, columns in enumerate(index):
-                    w_r = w[int(columns[0]):, columns]  # rows of W_{:, R} that can be non-zero
-                    out[f] = lam * (w_r.T @ w_r)
-                return out
-
-            return block, lambda t: lam * (w.T @ (w @ t))
+            # M = lambda G, G = H^{-1} from the Cholesky factor (LAPACK potri)
+            g = torch.cholesky_inverse(factor)  # (m, m)
+            blocks = lam * g[index[:, :, None], index[:, None, :]]  # (F, w, w)
+            return (lambda rhs: self._solve_blocks(blocks, rhs)), (lambda t: lam * (g @ t))
         # M = I - C^T C, C = L^{-1} A^T (P, m)
         c = torch.linalg.solve_triangular(factor, design.T, upper=False)
+        n_params, width = c.shape[0], index.shape[1]
+        c_r = c[:, index].permute(1, 0, 2).masked_fill(~self._valid[:, None, :], 0.0)  # (F, P, w)
+        if n_params < width:
+            # Woodbury: (I - C_R^T C_R)^{-1} b = b + C_R^T (I - C_R C_R^T)^{-1} C_R b, (P, P) solves
+            eye = torch.eye(n_params, dtype=c.dtype, device=c.device)
+            inner = eye - c_r @ c_r.transpose(1, 2)  # (F, P, P)
 
-        def block(index):
-            c_r = c[:, index].permute(1, 0, 2)  # (F, P, w)
-            eye = torch.eye(index.shape[1], dtype=c.dtype, device=c.device)
-            return eye - c_r.transpose(1, 2) @ c_r
+            def held(rhs):
+                v = torch.linalg.solve(inner, (c_r @ rhs[:, :, None]))  # (F, P, 1)
+                return rhs + (c_r.transpose(1, 2) @ v)[:, :, 0]
+        else:
+            eye = torch.eye(width, dtype=c.dtype, device=c.device)
+            blocks = eye - c_r.transpose(1, 2) @ c_r  # (F, w, w)
 
-        return block, lambda t: t - c.T @ (c @ t)
+            def held(rhs):
+                return self._solve_blocks(blocks, rhs)
+
+        return held, lambda t: t - c.T @ (c @ t)
