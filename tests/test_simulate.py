@@ -273,3 +273,73 @@ def test_command_line(tmp_path, capsys):
     bad = parser.parse_args(["simulate", "no_such_scenario", "--out", str(tmp_path / "bad")])
     assert command.run(bad) == 2
     assert "no_such_scenario" in capsys.readouterr().err
+
+
+# --- the family of natural flights, the 787-8 -------------------------------------------------
+
+def test_natural_flights_are_seeded_members_without_identification_inputs():
+    from neurofuzzy.simulation.family import AIRCRAFT, STORIES, natural_family, natural_flight
+    from neurofuzzy.simulation.recorder import RecorderConfig
+
+    family = natural_family(range(40))
+    assert [f.story for f in family[5:8]] == [f.story for f in natural_family([5, 6, 7])]  # each on its own seed
+    assert {f.story["story"] for f in family} == set(STORIES)
+    assert {f.story["aircraft"] for f in family} == set(AIRCRAFT)
+    assert len({f.scenario.seed for f in family}) == 40
+    for flight in family:
+        scenario = flight.scenario
+        assert scenario.pilot.excitation == ()
+        assert bool(scenario.wind.microbursts) == (flight.story["story"] == "microburst")
+        assert bool(scenario.wind.schedule) == (flight.story["story"] != "calm")
+        config = RecorderConfig.from_dict(scenario.recorder)
+        for name in ("a_x", "a_y", "a_N", "alpha", "psi"):
+            assert config.channels[name].bias == flight.story[f"bias_{name}"]
+        assert 0 < max(abs(config.channels[n].time_offset) for n in ("a_N", "theta", "alpha")) <= 0.05
+    assert load_scenario("natural:12") == natural_flight(12).scenario
+    with pytest.raises(ValueError, match="natural:<seed>"):
+        load_scenario("natural:x")
+    with pytest.raises(ValueError, match="non-negative integer"):
+        natural_flight(-1)
+
+
+def test_family_options_reject_what_is_not_in_the_family():
+    from neurofuzzy.simulation.family import FamilyOptions
+
+    with pytest.raises(ValueError, match=r"FamilyOptions\.stories.*'typhoon'"):
+        FamilyOptions(stories=("calm", "typhoon"))
+    with pytest.raises(ValueError, match=r"FamilyOptions\.aircraft"):
+        FamilyOptions(aircraft=())
+
+
+def test_787_8_files_have_no_sockets_and_their_flaps_and_alpha_dot_term_are_read_from_the_xml():
+    import xml.etree.ElementTree as ET
+
+    from neurofuzzy.flight.aircraft import load_aircraft
+    from neurofuzzy.simulation.jsbsim_root import ROOT, alpha_dot_moment, flap_settings
+
+    root = ET.parse(ROOT / "aircraft" / "787-8" / "787-8.xml").getroot()
+    assert root.findall("input") == [] and root.findall("output") == []
+    b787, b737 = load_aircraft("787-8"), load_aircraft("737")
+    assert flap_settings("787-8", b787.flap_table, math.radians(30.0)) == pytest.approx(
+        {"fcs/flap-cmd-norm": 30.0 / 35.0, "fcs/flap-pos-deg": 30.0, "fcs/flap-pos-norm": 30.0 / 35.0})
+    assert flap_settings("737", b737.flap_table, math.radians(30.0)) == {"fcs/flap-cmd-norm": 0.875,
+                                                                        "fcs/flap-pos-norm": 0.875}
+    with pytest.raises(ValueError, match=r"flap angle 40 deg is outside 787-8's flap_table \[0, 35\]"):
+        flap_settings("787-8", b787.flap_table, math.radians(40.0))
+    assert alpha_dot_moment("737") == "aero/coefficient/Cmadot"
+    assert alpha_dot_moment("787-8") == "aero/moment/Pitch_alphadot"
+
+
+def test_a_787_8_short_final_lands_with_its_config_mass_and_flaps():
+    from neurofuzzy.simulation.family import AIRCRAFT, FamilyOptions, natural_flight
+
+    options = FamilyOptions(aircraft=("787-8",), stories=("crosswind",), turbulence=("light",),
+                            start_height_ft=(300.0, 300.0), rollout_s=2.0)
+    flight = natural_flight(3, options)
+    truth = fly(dataclasses.replace(flight.scenario, derivatives=dataclasses.replace(flight.scenario.derivatives,
+                                                                                      enabled=False)))
+    assert flight.scenario.aircraft == AIRCRAFT["787-8"].config
+    s = _landing_ok(truth, half_width=30.0)
+    assert truth["mass"].iloc[0] == pytest.approx(190521.2, rel=1e-6)
+    assert np.degrees(truth["df"]).to_numpy() == pytest.approx(30.0)
+    assert s["airspeed"] > 160.0 * 0.5144  # Vref + additive of the 787-8 model

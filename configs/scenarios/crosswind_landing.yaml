@@ -1,4 +1,5 @@
-# Default scenario: gusty typhoon crosswind landing on runway 053, after the paper's Table 2.
+# Flight-test scenario: gusty typhoon crosswind landing on runway 053, after the paper's Table 2,
+# flown with identification inputs (the default job flies a natural flight, natural:0, instead).
 #
 # The mean wind is scheduled against the distance x from the runway threshold along the landing
 # direction (m, negative before the threshold), not against time: touchdown time is not known

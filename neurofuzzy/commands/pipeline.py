@@ -5,7 +5,10 @@
 2. the same chain as ``python -m neurofuzzy analyse`` on that FDR file, as an investigator would
    run it, with the truth passed along so the tables and figures show it beside each estimate.
 
-``make run`` runs it on the default scenario. Everything lands in one run folder; the console
+``make run`` runs it on the default scenario, ``natural:0``: member 0 of the family of natural
+flights (``neurofuzzy.simulation.family``: the JSBSim 737 through a microburst on a coupled
+approach, turbulence, a biased recorder, no identification inputs). A flight-test scenario with
+doublets is ``--scenario crosswind_landing``. Everything lands in one run folder; the console
 shows each stage and, at the end, where the report and the TensorBoard logs are.
 """
 
@@ -16,20 +19,19 @@ import json
 import sys
 from pathlib import Path
 
-from neurofuzzy._paths import CONFIG_DIR
 from neurofuzzy.commands import COMMANDS
 from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line, plain
 from neurofuzzy.commands._options import add_config_arguments, output_folder, resolve_config
 from neurofuzzy.commands.analyse import N_STAGES, failed, print_closing
 
-DEFAULT_SCENARIO = CONFIG_DIR / "scenarios" / "crosswind_landing.yaml"
+DEFAULT_SCENARIO = "natural:0"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser("pipeline", help=COMMANDS["pipeline"], description=plain(__doc__),
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO,
-                        help=f"scenario YAML (default {DEFAULT_SCENARIO.relative_to(CONFIG_DIR.parent)})")
+    parser.add_argument("--scenario", default=DEFAULT_SCENARIO,
+                        help=f"scenario YAML, built-in name or natural flight natural:SEED (default {DEFAULT_SCENARIO})")
     parser.add_argument("--aircraft", default=None,
                         help="aircraft config the FDR file is analysed with (default: the scenario's)")
     add_config_arguments(parser)
@@ -68,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         scenario = load_scenario(args.scenario)
         config = resolve_config(args, aircraft=str(scenario.aircraft_path))
-        run_dir = output_folder(args.out, args.runs_dir, args.name or Path(args.scenario).stem)
+        run_dir = output_folder(args.out, args.runs_dir, args.name or Path(args.scenario.replace(":", "-")).stem)
     except USER_ERRORS as exc:
         print(error_line("pipeline", exc), file=sys.stderr)
         return 2

@@ -30,7 +30,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description=plain(__doc__),
     )
     parser.add_argument("scenario", metavar="SCENARIO",
-                        help=f"scenario YAML file or built-in name ({builtin})")
+                        help=f"scenario YAML file, built-in name ({builtin}) or a natural flight natural:SEED")
     parser.add_argument("--out", type=Path, required=True, help="output folder (created if missing)")
     parser.add_argument("--seed", type=int, default=None, help="override the scenario's turbulence seed")
     return parser

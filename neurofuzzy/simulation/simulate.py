@@ -18,8 +18,10 @@ forces and moments and the accelerations at the new state. Each row therefore ho
 read after one ``run()``, with the pilot's commands and the wind set before it. Specific forces
 are computed from the same step's forces (``accelerations/N*`` lag one step).
 
-Fuel is frozen (``jsbsim_root.open_fdm``): mass, CG and inertia stay those of
-``configs/aircraft/737.yaml`` for the whole flight.
+The aircraft is the scenario's ``aircraft`` config (``configs/aircraft/737.yaml`` by default, or
+``787-8.yaml``): its ``jsbsim_model`` in the project's JSBSim root
+(:mod:`neurofuzzy.simulation.jsbsim_root`), its flap table and gear height. Fuel is frozen
+(``jsbsim_root.open_fdm``): mass, CG and inertia stay those of the config for the whole flight.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from neurofuzzy._paths import CONFIG_DIR
 from neurofuzzy.config import ConfigError, from_mapping, read_yaml
 from neurofuzzy.flight.aircraft import load_aircraft
 from neurofuzzy.flight.frames import ned_to_body, runway_components
-from neurofuzzy.simulation.jsbsim_root import flap_angle, flap_norm, open_fdm, surface_gearing
+from neurofuzzy.simulation.jsbsim_root import FLAP_POSITION, flap_settings, open_fdm, surface_gearing
 from neurofuzzy.simulation.pilot import Controls, Pilot, PilotConfig, PilotInput
 from neurofuzzy.simulation.recorder import RecorderConfig, record
 from neurofuzzy.flight.units import FOOT, KNOT
@@ -80,7 +82,8 @@ class RunwayConfig:
 @dataclass(frozen=True)
 class ApproachConfig:
     """ILS approach: start height (main gear, AGL), glide path, aim point past the threshold,
-    approach speed, landing configuration (flap detent of the 737: 30 or 40) and the end of the
+    approach speed, landing flap angle (within the aircraft config's ``flap_table``: the 737's
+    landing detents are 30 and 40 deg, the 787-8 model's flap runs to 35 deg) and the end of the
     run after touchdown."""
 
     start_height_ft: float = 1500.0
@@ -94,8 +97,8 @@ class ApproachConfig:
     rate_hz: float = 120.0
 
     def __post_init__(self):
-        if self.flaps_deg not in (30.0, 40.0):
-            raise ValueError(f"approach.flaps_deg must be 30 or 40 (landing flaps), got {self.flaps_deg!r}")
+        if not 20.0 <= self.flaps_deg <= 40.0:
+            raise ValueError(f"approach.flaps_deg must be within 20..40 deg (landing flaps), got {self.flaps_deg!r}")
         if not self.rate_hz >= 40.0:
             raise ValueError(f"approach.rate_hz must be >= 40 Hz, got {self.rate_hz!r}")
         if not 0.5 <= self.glide_path_deg <= 6.0:
@@ -138,13 +141,23 @@ class Scenario:
 
 
 def load_scenario(path_or_dict: str | Path | dict | Scenario) -> Scenario:
-    """Scenario from a YAML file, a built-in name (``"crosswind_landing"``) or a mapping.
+    """Scenario from a YAML file, a built-in name (``"crosswind_landing"``), a member of the
+    family of natural flights (``"natural:17"``, :mod:`neurofuzzy.simulation.family`) or a
+    mapping.
 
     Unknown keys and wrong types raise ``ValueError``/``TypeError`` naming the key path
     (``wind.turbulence.wind_20ft_kt``) and the file.
     """
     if isinstance(path_or_dict, Scenario):
         return path_or_dict
+    if isinstance(path_or_dict, str) and path_or_dict.startswith("natural:"):
+        from neurofuzzy.simulation.family import natural_flight  # the family builds on this module
+
+        number = path_or_dict[len("natural:"):]
+        if not number.isdigit():
+            raise ValueError(f"scenario {path_or_dict!r}: a natural flight is 'natural:<seed>' with a "
+                             "non-negative integer seed")
+        return natural_flight(int(number)).scenario
     if isinstance(path_or_dict, dict):
         raw, source = path_or_dict, "<scenario mapping>"
     elif isinstance(path_or_dict, (str, Path)):
@@ -212,7 +225,7 @@ _AUX = (
     "aero/qbar-psf", "aero/alphadot-rad_sec", "aero/betadot-rad_sec", "aero/h_b-mac-ft",
     "atmosphere/total-wind-north-fps", "atmosphere/total-wind-east-fps", "atmosphere/total-wind-down-fps",
     "atmosphere/rho-slugs_ft3", "atmosphere/T-R", "atmosphere/pressure-altitude",
-    "fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad", "fcs/flap-pos-norm",
+    "fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad", FLAP_POSITION,
     "propulsion/engine[0]/thrust-lbs", "propulsion/engine[1]/thrust-lbs",
     "propulsion/engine[0]/n1", "propulsion/engine[1]/n1", "propulsion/engine[0]/n2", "propulsion/engine[1]/n2",
     "forces/fbx-aero-lbs", "forces/fby-aero-lbs", "forces/fbz-aero-lbs",
@@ -273,9 +286,10 @@ def _solve_crab(v_air: float, wind_ned, heading: float, glide_path: float):
     return heading + crab, gamma_a
 
 
-def _initialise(fdm, scenario: Scenario, frame: _RunwayFrame, wind: WindField, gearing, gear_height):
+def _initialise(fdm, scenario: Scenario, frame: _RunwayFrame, wind: WindField, gearing, aircraft):
     """Position, trim and re-initialise with wind (module docstring); returns (trim, theta)."""
     ap = scenario.approach
+    gear_height = aircraft.gear_height
     gs = math.radians(ap.glide_path_deg)
     h0 = ap.start_height_ft * FOOT + gear_height
     x0 = ap.aim_point_m - (h0 - gear_height) / math.tan(gs)
@@ -289,9 +303,8 @@ def _initialise(fdm, scenario: Scenario, frame: _RunwayFrame, wind: WindField, g
     v_air = fdm["ic/vt-fps"] * FOOT
     w0 = tuple(float(c) for c in wind.mean(x0, y0, h0))
     psi, gamma_a = _solve_crab(v_air, w0, frame.heading, gs)
-    flap = float(flap_norm(math.radians(ap.flaps_deg)))
-    for name, value in (("fcs/flap-cmd-norm", flap), ("fcs/flap-pos-norm", flap),
-                        ("gear/gear-cmd-norm", 1.0), ("gear/gear-pos-norm", 1.0)):
+    flaps = flap_settings(aircraft.jsbsim_model, aircraft.flap_table, math.radians(ap.flaps_deg))
+    for name, value in (*flaps.items(), ("gear/gear-cmd-norm", 1.0), ("gear/gear-pos-norm", 1.0)):
         fdm[name] = value
     fdm["ic/psi-true-rad"] = psi
     fdm["ic/gamma-rad"] = gamma_a
@@ -338,7 +351,7 @@ def fly(scenario: Scenario | str | Path | dict) -> pd.DataFrame:
     gearing = surface_gearing(aircraft.jsbsim_model)
     frame = _RunwayFrame(scenario.runway)
     wind = WindField(scenario.wind, runway_heading=frame.heading, seed=scenario.seed)
-    trim, theta0 = _initialise(fdm, scenario, frame, wind, gearing, aircraft.gear_height)
+    trim, theta0 = _initialise(fdm, scenario, frame, wind, gearing, aircraft)
     pilot = Pilot(scenario.pilot, runway_heading=frame.heading, glide_path=math.radians(ap.glide_path_deg),
                   aim_point=ap.aim_point_m, airspeed=ap.airspeed_kt * KNOT, trim=trim, trim_theta=theta0)
 
@@ -450,9 +463,9 @@ def _truth_table(s: np.ndarray, a: np.ndarray, frame: _RunwayFrame, aircraft) ->
         **coeffs,
         "mach": A["velocities/mach"], "qbar": qbar_psf * _PSF,
         "de": A["fcs/elevator-pos-rad"], "da": A["fcs/left-aileron-pos-rad"], "dr": A["fcs/rudder-pos-rad"],
-        # the JSBSim 737 has no stabilizer: pitch trim is in the elevator
+        # neither JSBSim model has a stabilizer: pitch trim is in the elevator
         "ds": np.zeros(len(h)),
-        "df": flap_angle(A["fcs/flap-pos-norm"]),
+        "df": aircraft.flap_angle(A[FLAP_POSITION]),
         "thrust_1": A["propulsion/engine[0]/thrust-lbs"] * _LBF,
         "thrust_2": A["propulsion/engine[1]/thrust-lbs"] * _LBF,
         "N1_1": A["propulsion/engine[0]/n1"], "N1_2": A["propulsion/engine[1]/n1"],

@@ -26,7 +26,7 @@ import pandas as pd
 
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import isa_temperature, speed_of_sound
-from neurofuzzy.simulation.jsbsim_root import SURFACE_POSITIONS, flap_norm, open_fdm, surface_gearing
+from neurofuzzy.simulation.jsbsim_root import SURFACE_POSITIONS, alpha_dot_moment, flap_settings, open_fdm, surface_gearing
 from neurofuzzy.flight.units import FOOT
 
 __all__ = [
@@ -79,6 +79,7 @@ class _Tunnel:
     def __init__(self, aircraft: Aircraft):
         self.fdm = open_fdm(aircraft.jsbsim_model, 1.0 / 120.0)
         self.gearing = surface_gearing(aircraft.jsbsim_model)
+        self.aircraft, self.alpha_dot_moment = aircraft, alpha_dot_moment(aircraft.jsbsim_model)
         fdm = self.fdm
         for name, value in (("gear/gear-cmd-norm", 1.0), ("gear/gear-pos-norm", 1.0),
                             ("fcs/spoiler-cmd-norm", 0.0), ("fcs/speedbrake-cmd-norm", 0.0),
@@ -92,9 +93,8 @@ class _Tunnel:
         attitude ``theta``; surfaces as normalised commands ``de_cmd``, ``da_cmd``, ``dr_cmd``)
         and the resulting state."""
         fdm = self.fdm
-        flap = float(flap_norm(c["df"]))
-        fdm["fcs/flap-cmd-norm"] = flap
-        fdm["fcs/flap-pos-norm"] = flap
+        for name, value in flap_settings(self.aircraft.jsbsim_model, self.aircraft.flap_table, c["df"]).items():
+            fdm[name] = value
         fdm["ic/terrain-elevation-ft"] = (c["altitude"] - c["h"]) / FOOT
         fdm["ic/h-agl-ft"] = c["h"] / FOOT
         fdm["ic/vt-fps"] = c["V"] / FOOT
@@ -112,7 +112,7 @@ class _Tunnel:
         fdm.run_ic()
         qs = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"]
         b, cbar = fdm["metrics/bw-ft"], fdm["metrics/cbarw-ft"]
-        m_adot = fdm["aero/coefficient/Cmadot"]
+        m_adot = fdm[self.alpha_dot_moment]
         m_aero = fdm["moments/m-aero-lbsft"] - m_adot
         coeffs = np.array([
             fdm["forces/fbx-aero-lbs"] / qs,
