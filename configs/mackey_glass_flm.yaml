@@ -1,9 +1,12 @@
 # Mackey-Glass (Jang 1993, example 4): FLM whose structure the search finds.
 # Run from the repository root (data paths resolve against the current directory):
 #   python -m train configs/mackey_glass_flm.yaml
-# The search is scored by cross-validation over 5 contiguous held-out blocks of the .trn file
-# only (structure.score: cv), and the chosen structure is then fitted on all .trn rows; the .chk
-# file is the test set, reported and never used for any choice.
+# The search runs with its defaults (structure.score: auto): on these 500 rows that is
+# cross-validation over contiguous blocks of the .trn file only (10 blocks and a second
+# partition shifted by half a block, gap rows from the autocorrelation, the ridge chosen by
+# held-out score), and the chosen structure is then fitted on all .trn rows; the .chk file is the
+# test set, reported and never used for any choice. bench/structure_search.py measures the
+# options one at a time.
 name: mackey_glass_flm
 seed: 0
 model:
@@ -19,12 +22,6 @@ data:
   n_blocks: 5
 structure:
   enabled: true
-  score: cv
-  n_folds: 5
-  min_gain: 1.0e-6
-  max_cells: 1024
-  max_mfs: 8
-  ridge: 1.0e-8
 fit:
   method: lstsq
 output:

@@ -4,17 +4,18 @@ The FFNN takes the same physical inputs as the fuzzy-logic model and scales them
 training range (buffers ``x_min``, ``x_max``) to [-1, 1]; it predicts the standardised target
 and maps it back with the training mean and standard deviation (buffers ``y_mean``, ``y_std``),
 so its weights see inputs and outputs of order one whatever the units. It is trained on the MSE
-(Eq. 7) by ``fit_ffnn`` (below) or by ``neurofuzzy.training.fit_iterative``.
+(Eq. 7) by ``neurofuzzy.training.fit_iterative``; its method ``"varpro"`` is this module's
+``_VariableProjection``, the default fit of an FFNN in the trainer.
 
-``fit_ffnn`` is the full-batch quasi-Newton fit of an FFNN: float64 throughout (the weights are
-copied back to the model's dtype at the end), the linear output layer solved by least squares at
-every evaluation (variable projection: L-BFGS moves the hidden weights only; on Mackey-Glass it
-reaches a test RMSE of 0.003 in about 150 iterations instead of 1000), the gradient by a
-hand-written backward pass over the ``Linear``/activation layers (about a third of the cost of
-autograd on these small nets), L-BFGS (Nocedal & Wright, *Numerical Optimization*, 2nd ed.,
-Alg. 7.4, the two-loop recursion) with a strong-Wolfe line search (Alg. 3.5 and 3.6, cubic
-interpolation). The vector algebra of
-L-BFGS runs in numpy, the forward and backward passes in torch, so the thread count is torch's.
+``"varpro"`` is a full-batch quasi-Newton fit made for the FFNN: float64 throughout (the
+weights are copied into the model, in its dtype, after every iteration), the linear output layer
+solved by least squares at every evaluation (variable projection: L-BFGS moves the hidden
+weights only; on Mackey-Glass it reaches a test RMSE of 0.003 in about 150 iterations instead of
+1000), the gradient by a hand-written backward pass over the ``Linear``/activation layers (about
+a third of the cost of autograd on these small nets), L-BFGS (Nocedal & Wright, *Numerical
+Optimization*, 2nd ed., Alg. 7.4, the two-loop recursion) with a strong-Wolfe line search
+(Alg. 3.5 and 3.6, cubic interpolation). The vector algebra of L-BFGS runs in numpy, the forward
+and backward passes in torch, so the thread count is torch's, and it runs on the CPU only.
 Measured on Mackey-Glass (16-16 tanh, the same 400 rows, ``bench/mackey_glass.py``): test RMSE
 0.003 in less time than scikit-learn's ``MLPRegressor`` with L-BFGS takes to reach it.
 """
@@ -22,7 +23,6 @@ Measured on Mackey-Glass (16-16 tanh, the same 400 rows, ``bench/mackey_glass.py
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -30,9 +30,8 @@ import torch
 from torch import nn
 
 from neurofuzzy.flm import _dtype_from
-from neurofuzzy.training import FitResult
 
-__all__ = ["FFNN", "ACTIVATIONS", "fit_ffnn"]
+__all__ = ["FFNN", "ACTIVATIONS"]
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {
     "tanh": nn.Tanh,
@@ -202,6 +201,9 @@ _DERIVATIVES = {
 # Strong-Wolfe constants (sufficient decrease, curvature) and evaluations per line search.
 _WOLFE = (1e-4, 0.9)
 _LINE_SEARCH_EVALUATIONS = 25
+# Curvature pairs kept by the variable-projection L-BFGS, and its convergence tolerance.
+_HISTORY_SIZE = 10
+_TOLERANCE = 1e-10
 
 
 class _Objective:
@@ -396,136 +398,81 @@ def _strong_wolfe(objective, theta, f0, g0, direction, step):
     return step, f, g, evaluations
 
 
-def fit_ffnn(
-    model: FFNN,
-    x: torch.Tensor,
-    y: torch.Tensor,
-    *,
-    x_val: torch.Tensor | None = None,
-    y_val: torch.Tensor | None = None,
-    iterations: int = 3000,
-    weight_decay: float = 0.0,
-    patience: int | None = None,
-    history_size: int = 10,
-    tolerance: float = 1e-10,
-) -> FitResult:
-    """Fit ``model`` to ``(x, y)`` by full-batch L-BFGS on the MSE (Eq. 7), in float64.
+class _VariableProjection:
+    """Stepper of ``fit_iterative(method="varpro")`` for an ``FFNN``: one L-BFGS iteration on the
+    hidden weights of ``_Objective`` (the output layer solved at every evaluation), then the
+    weights are written into the model (float64 inside, the model's dtype outside).
 
-    Args:
-        model: an ``FFNN`` (its scaling buffers are used as they are); fitted in place, dropout
-            inactive (the objective is deterministic).
-        x, y: training rows ``(N, k)``, ``(N,)``.
-        x_val, y_val: validation rows ``(M, k)``, ``(M,)``, both or neither.
-        iterations: most L-BFGS iterations.
-        weight_decay: ``wd`` of ``wd / 2 |theta|^2`` added to the MSE over the training variance.
-        patience: with validation rows, stop when the validation MSE has not improved for this
-            many iterations and keep the weights of the best one.
-        history_size: curvature pairs kept by L-BFGS.
-        tolerance: converged when the largest gradient component or the relative decrease of
-            the objective in an iteration falls below it.
-
-    Returns:
-        ``FitResult``: one history row per iteration (``iteration``, ``loss`` (training MSE),
-        ``r2_train``, and ``loss_val``, ``r2_val`` with validation rows); ``stop_reason``
-        ``"iterations"``, ``"patience"`` or ``"converged"``.
+    L-BFGS: Nocedal & Wright Alg. 7.4 (two-loop recursion, ``H_0 = gamma I``) with the
+    strong-Wolfe line search ``_strong_wolfe`` starting at the step ``lr`` (the first iteration
+    at ``lr / |g|_1`` when that is smaller). ``step()`` is ``False`` (converged) when the line
+    search finds no decrease, the largest gradient component or the relative decrease of the
+    objective falls below ``_TOLERANCE``.
     """
-    if not isinstance(model, FFNN):
-        raise TypeError(f"model must be an FFNN, got {type(model).__name__}")
-    for name, value in (("x", x), ("y", y)):
-        if not isinstance(value, torch.Tensor):
-            raise TypeError(f"{name} must be a torch.Tensor, got {type(value).__name__}")
-    if x.ndim != 2 or x.shape[1] != model.n_inputs or y.shape != (x.shape[0],) or x.shape[0] == 0:
-        raise ValueError(f"x must be (N, {model.n_inputs}) and y (N,) with N > 0, got "
-                         f"{tuple(x.shape)} and {tuple(y.shape)}")
-    if (x_val is None) != (y_val is None):
-        raise ValueError("give both x_val and y_val, or neither")
-    for name, value in (("iterations", iterations), ("history_size", history_size)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    if patience is not None and (x_val is None or isinstance(patience, bool)
-                                 or not isinstance(patience, int) or patience < 1):
-        raise ValueError(f"patience must be a positive integer and needs x_val, y_val; got {patience!r}")
-    if not weight_decay >= 0.0:
-        raise ValueError(f"weight_decay must be >= 0, got {weight_decay!r}")
-    unknown = [type(m).__name__ for m in model.layers
-               if not isinstance(m, (nn.Linear, nn.Dropout)) and type(m) not in _DERIVATIVES]
-    if unknown:
-        raise ValueError(f"fit_ffnn has no derivative for the layer(s) {unknown}")
 
-    start = time.perf_counter()
-    objective = _Objective(model, x, y, weight_decay)
-    variance = float(objective.t.var(unbiased=False)) * objective.scale[3] ** 2
-    z_val = t_val = None
-    if x_val is not None:
-        z_val, t_val = objective.inputs(x_val), objective.targets(y_val)
-        variance_val = float(y_val.double().var(unbiased=False))
-    std2 = objective.scale[3] ** 2
+    def __init__(self, model, params, x, y, *, lr, weight_decay, batch_size, seed, scale):
+        if not isinstance(model, FFNN):
+            raise ValueError(f'method "varpro" fits an FFNN, got {type(model).__name__}')
+        if {id(p) for p in params} != {id(p) for p in model.parameters()}:
+            raise ValueError('method "varpro" fits every parameter of the FFNN; parameters= '
+                             "cannot select some of them")
+        unknown = [type(m).__name__ for m in model.layers
+                   if not isinstance(m, (nn.Linear, nn.Dropout)) and type(m) not in _DERIVATIVES]
+        if unknown:
+            raise ValueError(f'method "varpro" has no derivative for the layer(s) {unknown}')
+        if x.device.type != "cpu":
+            raise ValueError(f'method "varpro" runs on the CPU (numpy L-BFGS); the data are on {x.device}')
+        self.model, self.lr = model, lr
+        self.objective = _Objective(model, x, y, weight_decay)
+        self.theta = self.objective.theta()
+        self.f, self.g = self.objective(self.theta) if self.theta.size else (0.0, self.theta)
+        self.pairs: list[tuple[np.ndarray, np.ndarray, float]] = []  # (s, y, 1 / s^T y)
 
-    theta = objective.theta()
-    if theta.size == 0:  # no hidden layer: the output solve is the whole fit
-        objective.assign(model, theta)
-        return FitResult(iterations=0, seconds=time.perf_counter() - start, history=[],
-                         stop_reason="converged")
-    f, g = objective(theta)
-    s_list, y_list, rho_list = [], [], []
-    history: list[dict] = []
-    best = (math.inf, theta.copy(), 0)
-    stop = "iterations"
-    for iteration in range(1, iterations + 1):
-        # two-loop recursion (Nocedal & Wright Alg. 7.4): direction = -H g
-        q = g.copy()
+    def _direction(self) -> np.ndarray:
+        """``-H g`` by the two-loop recursion (Nocedal & Wright Alg. 7.4)."""
+        q = self.g.copy()
         alphas = []
-        for s_i, y_i, rho_i in zip(reversed(s_list), reversed(y_list), reversed(rho_list)):
+        for s_i, y_i, rho_i in reversed(self.pairs):
             alpha = rho_i * float(s_i @ q)
             q -= alpha * y_i
             alphas.append(alpha)
-        if s_list:
-            q *= float(s_list[-1] @ y_list[-1]) / float(y_list[-1] @ y_list[-1])  # H_0 = gamma I
-        for (s_i, y_i, rho_i), alpha in zip(zip(s_list, y_list, rho_list), reversed(alphas)):
+        if self.pairs:
+            s_k, y_k, _ = self.pairs[-1]
+            q *= float(s_k @ y_k) / float(y_k @ y_k)  # H_0 = gamma I
+        for (s_i, y_i, rho_i), alpha in zip(self.pairs, reversed(alphas)):
             q += (alpha - rho_i * float(y_i @ q)) * s_i
-        direction = -q
-        initial = 1.0 if s_list else min(1.0, 1.0 / max(float(np.abs(g).sum()), 1e-300))
-        step, f_new, g_new, _ = _strong_wolfe(objective, theta, f, g, direction, initial)
+        return -q
+
+    def step(self) -> bool:
+        self.model.eval()
+        if self.theta.size == 0:  # no hidden layer: the output solve is the whole fit
+            self.objective.assign(self.model, self.theta)
+            return False
+        direction = self._direction()
+        initial = self.lr if self.pairs else min(self.lr, self.lr / max(float(np.abs(self.g).sum()), 1e-300))
+        step, f_new, g_new, _ = _strong_wolfe(self.objective, self.theta, self.f, self.g, direction, initial)
         if step == 0.0:
-            stop = "converged"
-            break
-        s_k, y_k = step * direction, g_new - g
+            self.objective.assign(self.model, self.theta)
+            return False
+        s_k, y_k = step * direction, g_new - self.g
         curvature = float(s_k @ y_k)
         if curvature > 1e-12 * float(y_k @ y_k):
-            s_list.append(s_k)
-            y_list.append(y_k)
-            rho_list.append(1.0 / curvature)
-            if len(s_list) > history_size:
-                del s_list[0], y_list[0], rho_list[0]
-        theta = theta + s_k
-        decrease = f - f_new
-        f, g = f_new, g_new
-        mse_train = (objective.mse(theta) if weight_decay else f) * std2
-        row = {"iteration": iteration, "loss": mse_train, "r2_train": 1.0 - mse_train / variance}
-        score = mse_train
-        if z_val is not None:
-            with torch.no_grad():
-                residual = objective.predict(theta, z_val) - t_val
-            row["loss_val"] = float(residual @ residual) / residual.shape[0] * std2
-            row["r2_val"] = 1.0 - row["loss_val"] / variance_val
-            score = row["loss_val"]
-        history.append(row)
-        if score < best[0]:
-            best = (score, theta.copy(), iteration)
-        if patience is not None and iteration - best[2] >= patience:
-            stop = "patience"
-            break
-        if float(np.abs(g).max()) < tolerance or decrease <= tolerance * max(abs(f), 1e-300):
-            stop = "converged"
-            break
-    if patience is not None:
-        theta = best[1]
-    objective.assign(model, theta)
-    return FitResult(
-        iterations=len(history),
-        seconds=time.perf_counter() - start,
-        history=history,
-        best_iteration=best[2] or None,
-        stopped_early=stop == "patience",
-        stop_reason=stop,
-    )
+            self.pairs.append((s_k, y_k, 1.0 / curvature))
+            del self.pairs[:-_HISTORY_SIZE]
+        decrease = self.f - f_new
+        self.theta, self.f, self.g = self.theta + s_k, f_new, g_new
+        self.objective.assign(self.model, self.theta)
+        small = float(np.abs(self.g).max()) < _TOLERANCE or decrease <= _TOLERANCE * max(abs(self.f), 1e-300)
+        return not small
+
+    def state_dict(self) -> dict:
+        def stack(i):
+            return torch.from_numpy(np.array([pair[i] for pair in self.pairs]))
+
+        return {"theta": torch.from_numpy(self.theta.copy()), "f": self.f,
+                "g": torch.from_numpy(self.g.copy()), "s": stack(0), "y": stack(1), "rho": stack(2)}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.theta, self.f, self.g = state["theta"].numpy().copy(), float(state["f"]), state["g"].numpy().copy()
+        self.pairs = [(s.numpy().copy(), y.numpy().copy(), float(rho))
+                      for s, y, rho in zip(state["s"], state["y"], state["rho"])]

@@ -13,6 +13,9 @@ target, plus ``weight_decay / 2 * |theta|^2`` on the trained parameters (the nor
   Nielsen's adaptive damping (Madsen, Nielsen & Tingleff, *Methods for Non-Linear Least Squares
   Problems*, 2004, sec. 3.2). One iteration is one accepted step. For models of up to a few
   thousand parameters (the normal matrix is ``P x P``).
+- ``"varpro"`` (FFNN only, CPU): L-BFGS on the hidden weights with the linear output layer solved
+  by least squares at every evaluation (variable projection, ``neurofuzzy.ffnn``); one update per
+  iteration. The fastest of the four on the FFNNs measured (``bench/README.md``, issue 15).
 
 One history row per iteration describes the weights after it: ``iteration``, ``loss`` (training
 MSE), ``r2_train``, and ``loss_val``, ``r2_val`` with validation data. With ``patience`` the fit
@@ -46,6 +49,7 @@ from torch import nn
 from torch.func import functional_call, jacrev, vmap
 
 from neurofuzzy.errors import FitWarning
+from neurofuzzy.ffnn import _VariableProjection
 from neurofuzzy.metrics import mse, r2_score
 
 __all__ = ["FitResult", "FitDivergedError", "fit_iterative", "CHECKPOINT_VERSION"]
@@ -295,8 +299,8 @@ class _LevenbergMarquardt:
         self.mu, self.nu = state["mu"], state["nu"]
 
 
-_METHODS = {"adam": _Adam, "lbfgs": _LBFGS, "lm": _LevenbergMarquardt}
-_DEFAULT_LR = {"adam": 1e-2, "lbfgs": 1.0, "lm": 1e-3}
+_METHODS = {"adam": _Adam, "lbfgs": _LBFGS, "lm": _LevenbergMarquardt, "varpro": _VariableProjection}
+_DEFAULT_LR = {"adam": 1e-2, "lbfgs": 1.0, "lm": 1e-3, "varpro": 1.0}
 
 
 def _check_data(x, y, x_name: str, y_name: str) -> None:
@@ -337,7 +341,8 @@ def _trained_parameters(model: nn.Module, parameters) -> list[nn.Parameter]:
 
 def _evaluate(model, iteration, x, y, x_val, y_val) -> dict:
     """History row of the current weights: training and validation MSE (Eq. 7) and R^2 (Eq. 6)."""
-    model.eval()
+    if model.training:
+        model.eval()
     with torch.no_grad():
         y_hat = model(x)
         row = {
@@ -355,6 +360,11 @@ def _evaluate(model, iteration, x, y, x_val, y_val) -> dict:
 def _snapshot(state: dict) -> dict:
     """A deep copy of a state dict, detached from the live tensors."""
     return copy.deepcopy(state)
+
+
+def _weights(model: nn.Module) -> dict[str, torch.Tensor]:
+    """A copy of the model's state dict (its tensors cloned; a tenth of ``_snapshot``'s cost)."""
+    return {name: value.detach().clone() for name, value in model.state_dict().items()}
 
 
 def _checkpoint_state(method, model, stepper, history, best, since_best, seconds) -> dict:
@@ -404,9 +414,9 @@ def fit_iterative(
         model: any module mapping ``x (B, k) -> (B,)``; fitted in place.
         x, y: training data ``(N, k)``, ``(N,)``; moved to the device and dtype of the parameters.
         x_val, y_val: validation data ``(M, k)``, ``(M,)``, both or neither.
-        method: ``"adam"``, ``"lbfgs"`` or ``"lm"`` (see the module docstring).
+        method: ``"adam"``, ``"lbfgs"``, ``"lm"`` or ``"varpro"`` (see the module docstring).
         iterations: total number of iterations (a resumed fit counts those already run).
-        lr: Adam step size (default 1e-2); L-BFGS initial step (default 1.0); for ``"lm"`` the
+        lr: Adam step size (default 1e-2); L-BFGS and ``"varpro"`` initial step (default 1.0); for ``"lm"`` the
             initial damping relative to the largest diagonal element of the normal matrix
             (default 1e-3).
         weight_decay: ``wd`` of the term ``wd / 2 * |theta|^2`` added to the objective.
@@ -496,14 +506,14 @@ def fit_iterative(
         start_loss = resume.get("start_loss")
     if start_loss is None:
         start_loss = _evaluate(model, 0, x, y, None, None)["loss"]
-    start_state = _snapshot(model.state_dict())
+    start_state = _weights(model)
 
     def diverged(iteration: int, loss: float) -> FitDivergedError | None:
         """The error of a diverged iteration, or ``None``."""
         reference = max(start_loss, variance)
         if not math.isfinite(loss):
             reason = f"the training loss (MSE) is {loss}"
-        elif not bool(torch.stack([torch.isfinite(p).all() for p in params]).all()):
+        elif not bool(torch.isfinite(torch.cat([p.detach().reshape(-1) for p in params])).all()):
             reason = "the parameters are not finite"
         elif loss > _DIVERGENCE_FACTOR * reference:
             reason = (
@@ -528,7 +538,7 @@ def fit_iterative(
         history.append(row)
         score = row["loss_val"] if x_val is not None else row["loss"]
         if score < best["loss"]:
-            best_state = _snapshot(model.state_dict()) if patience is not None else None
+            best_state = _weights(model) if patience is not None else None
             best = {"iteration": iteration, "loss": score, "state": best_state}
             since_best = 0
         else:

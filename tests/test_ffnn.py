@@ -121,15 +121,13 @@ def _mackey_glass_dataset():
     return train, test
 
 
-def test_fit_ffnn_reaches_mlpregressor_accuracy_on_mackey_glass():
+def test_varpro_reaches_mlpregressor_accuracy_on_mackey_glass():
     # issue 15: MLPRegressor 16-16 tanh L-BFGS reaches test RMSE 0.0029-0.0030 after 1000-1200
-    # iterations on these 400 rows; fit_ffnn gets below 0.003 in 200
-    from neurofuzzy.ffnn import fit_ffnn
-
+    # iterations on these 400 rows; the variable-projection fit gets below 0.003 in 200
     train, test = _mackey_glass_dataset()
     torch.manual_seed(0)
     model = FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float64)
-    result = fit_ffnn(model, *train.train_tensors(), iterations=200)
+    result = fit_iterative(model, *train.train_tensors(), method="varpro", iterations=200)
     with torch.no_grad():
         rmse = float(((model(test.x) - test.y) ** 2).mean().sqrt())
     assert rmse <= 0.003, rmse
@@ -137,14 +135,13 @@ def test_fit_ffnn_reaches_mlpregressor_accuracy_on_mackey_glass():
     assert result.history[-1]["r2_train"] > 0.9998
 
 
-def test_fit_ffnn_early_stopping_keeps_the_best_validation_weights():
-    from neurofuzzy.ffnn import fit_ffnn
-
+def test_varpro_early_stopping_keeps_the_best_validation_weights():
     train, _ = _mackey_glass_dataset()
     torch.manual_seed(1)
     model = FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float32)  # fitted in float64
     x_val, y_val = train.val_tensors()
-    result = fit_ffnn(model, *train.train_tensors(), x_val=x_val, y_val=y_val, iterations=400, patience=20)
+    result = fit_iterative(model, *train.train_tensors(), x_val=x_val, y_val=y_val, method="varpro",
+                           iterations=400, patience=20)
     best = min(result.history, key=lambda row: row["loss_val"])
     assert result.best_iteration == best["iteration"]
     assert model.layers[0].weight.dtype == torch.float32
@@ -155,19 +152,36 @@ def test_fit_ffnn_early_stopping_keeps_the_best_validation_weights():
         assert result.iterations == best["iteration"] + 20
 
 
-def test_fit_ffnn_linear_model_is_one_solve_and_errors():
-    from neurofuzzy.ffnn import fit_ffnn
+def test_varpro_resumed_from_a_checkpoint_reaches_the_uninterrupted_weights():
+    torch.manual_seed(2)
+    x = torch.rand(80, 2, dtype=torch.float64)
+    y = torch.sin(4 * x[:, 0]) * x[:, 1]
+    states = []
 
+    def fresh():
+        torch.manual_seed(3)
+        return FFNN(2, hidden=(6,), x_min=[0, 0], x_max=[1, 1], y_mean=float(y.mean()),
+                    y_std=float(y.std()), dtype=torch.float64)
+
+    whole = fresh()
+    fit_iterative(whole, x, y, method="varpro", iterations=30, checkpoint=states.append, checkpoint_every=10)
+    resumed = fresh()
+    result = fit_iterative(resumed, x, y, method="varpro", iterations=30, resume=states[0])
+    assert result.iterations == 30
+    for a, b in zip(whole.parameters(), resumed.parameters()):
+        assert torch.equal(a, b)
+
+
+def test_varpro_linear_model_is_one_solve_and_errors():
     x = torch.rand(50, 2, dtype=torch.float64)
     y = 1.0 + 2.0 * x[:, 0] - 3.0 * x[:, 1]
     model = FFNN(2, hidden=(), x_min=[0, 0], x_max=[1, 1], y_mean=float(y.mean()), y_std=float(y.std()),
                  dtype=torch.float64)
-    assert fit_ffnn(model, x, y).iterations == 0
+    result = fit_iterative(model, x, y, method="varpro", iterations=50)
+    assert result.iterations == 1 and result.stop_reason == "converged"
     with torch.no_grad():
         assert torch.allclose(model(x), y, atol=1e-8)
-    with pytest.raises(TypeError, match="must be an FFNN"):
-        fit_ffnn(torch.nn.Linear(2, 1), x, y)
-    with pytest.raises(ValueError, match=r"x must be \(N, 2\)"):
-        fit_ffnn(model, x[:, :1], y)
-    with pytest.raises(ValueError, match="patience"):
-        fit_ffnn(model, x, y, patience=5)
+    with pytest.raises(ValueError, match='"varpro" fits an FFNN, got Linear'):
+        fit_iterative(torch.nn.Linear(2, 1), x, y[:, None][:, 0], method="varpro")
+    with pytest.raises(ValueError, match="cannot select some of them"):
+        fit_iterative(model, x, y, method="varpro", parameters=[model.layers[0].bias])

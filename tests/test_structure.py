@@ -1,5 +1,6 @@
 """Structure search (Eq. 6): synthetic functions whose structure is known."""
 
+import dataclasses
 import math
 import warnings
 
@@ -317,3 +318,41 @@ def test_default_search_on_mackey_glass_reaches_the_configured_accuracy():
         rmse = float(((result.model(x_chk) - y_chk) ** 2).mean().sqrt())
     assert result.score == "cv" and result.n_folds == 10
     assert rmse <= 0.0013, (result.mf_counts, rmse)
+
+
+def test_trainer_structure_section_has_the_search_defaults():
+    import inspect
+
+    from neurofuzzy.trainer.config import StructureConfig
+
+    search = {name: p.default for name, p in inspect.signature(StructureSearch).parameters.items()}
+    section = dataclasses.asdict(StructureConfig())
+    section.pop("enabled")
+    assert section == {name: search[name] for name in section}
+    assert set(search) - set(section) == {"learnable_peaks"}  # set by the fit method
+
+
+def test_trainer_refits_with_the_resolved_score_and_ridge(tmp_path, monkeypatch):
+    # score "auto" resolves to "cv" on a small table: the model is fitted on all rows and the
+    # held-out R^2 is the search's, and the hybrid fit takes the search's ridge
+    from neurofuzzy.trainer.runner import run
+
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-1.0, 1.0, size=(300, 2))
+    table = pd.DataFrame({"a": x[:, 0], "b": x[:, 1], "y": np.tanh(2.0 * x[:, 0]) + 0.3 * x[:, 1]})
+    raw = {"name": "auto", "data": {"train": table, "inputs": ["a", "b"], "target": "y"},
+           "fit": {"method": "hybrid", "iterations": 3, "ridge": 0.5},  # not on the ridge grid
+           "output": {"runs_dir": str(tmp_path), "tensorboard": False, "figure": False}}
+    ridges = []
+    hybrid = nf.fit_hybrid
+
+    def spy(*args, **kwargs):
+        ridges.append(kwargs["ridge"])
+        return hybrid(*args, **kwargs)
+
+    monkeypatch.setattr(nf, "fit_hybrid", spy)
+    result = run(raw)
+    assert result.structure.score == "cv" and result.structure.ridge in structure._RIDGES
+    assert ridges == [result.structure.ridge]
+    assert result.metrics["r2_val"] == result.structure.r2_val
+    assert result.model.x_min.tolist() == pytest.approx(table[["a", "b"]].min().tolist())

@@ -211,7 +211,7 @@ def test_float32_model_on_float64_data():
 def test_errors():
     x, y = _data(20)
     model = _mlp()
-    valid = r"Invalid method \"sgd\". Must be one of \['adam', 'lbfgs', 'lm'\]"
+    valid = r"Invalid method \"sgd\". Must be one of \['adam', 'lbfgs', 'lm', 'varpro'\]"
     with pytest.raises(ValueError, match=valid):
         fit_iterative(model, x, y, method="sgd")
     with pytest.raises(ValueError, match="only for method \"adam\""):

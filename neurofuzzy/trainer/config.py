@@ -43,11 +43,11 @@ __all__ = [
 ]
 
 ModelKind = Literal["flm", "ffnn"]
-FitMethod = Literal["lstsq", "hybrid", "adam", "lbfgs", "lm"]
+FitMethod = Literal["lstsq", "hybrid", "adam", "lbfgs", "lm", "varpro"]
 #: Fit methods each model kind accepts (the first is its default).
 METHODS_BY_KIND: dict[str, tuple[str, ...]] = {
     "flm": ("lstsq", "hybrid", "adam", "lbfgs", "lm"),
-    "ffnn": ("adam", "lbfgs", "lm"),
+    "ffnn": ("varpro", "adam", "lbfgs", "lm"),
 }
 
 
@@ -95,17 +95,28 @@ class DataConfig:
 
 @dataclass
 class StructureConfig:
-    """Options of ``neurofuzzy.StructureSearch`` (FLM only); ``enabled: false`` fixes
-    ``model.mf_counts`` instead."""
+    """Options of ``neurofuzzy.StructureSearch`` (FLM only), with its defaults; ``enabled: false``
+    fixes ``model.mf_counts`` instead.
+
+    ``score: auto`` picks the held-out score by the table's size (cross-validation up to 1000
+    rows, the validation blocks above), ``n_folds``/``gap: null`` take the folds and the gap
+    rows from the table's size and autocorrelation, ``ridge: null`` chooses the ridge by
+    held-out score: the defaults need no tuning (``neurofuzzy.structure`` docstring). After a
+    search the run refits and reports with what the search resolved (its score and ridge:
+    ``structure.json`` and the run's metrics name them).
+    """
 
     enabled: bool = True
     target_r2: Union[float, None] = None
-    min_gain: float = 1e-5
+    min_gain: float = 1e-8
+    min_rel_gain: float = 0.01
     max_cells: int = 4096
     max_mfs: int = 8
-    score: Literal["val", "cv", "train"] = "val"
-    n_folds: int = 5
-    ridge: float = 1e-8
+    score: Literal["auto", "val", "cv", "train"] = "auto"
+    n_folds: Union[int, None] = None
+    gap: Union[int, None] = None
+    ridge: Union[float, None] = None
+    look_ahead: int = 2
     n_jobs: Union[int, None] = None
 
 
@@ -115,9 +126,13 @@ class FitConfig:
 
     ``lstsq``: one least-squares solve of the FLM consequents (Eq. 5). ``hybrid``: least
     squares alternating with gradient steps on learnable peaks. ``adam``, ``lbfgs``, ``lm``
-    (Levenberg-Marquardt): iterative, for either model. ``checkpoint_every`` writes
+    (Levenberg-Marquardt): iterative, for either model. ``varpro`` (the FFNN's default, CPU):
+    L-BFGS on the hidden weights with the output layer solved by least squares at every step
+    (``neurofuzzy.ffnn``), the fastest FFNN fit measured (``bench/README.md``, issue 15). ``checkpoint_every`` writes
     ``checkpoint.pt`` into the run folder for ``--resume`` (iterative methods; ``hybrid`` has
-    no checkpoints). ``lr``: ``None`` takes the method's default. ``stop_after`` interrupts the fit
+    no checkpoints). ``ridge``: of the least-squares solves of a fixed structure (after a
+    structure search, ``lstsq`` keeps the search's fit and ``hybrid`` takes the search's ridge).
+    ``lr``: ``None`` takes the method's default. ``stop_after`` interrupts the fit
     after that many iterations as if the process had been killed (for testing resume).
     """
 
@@ -225,12 +240,15 @@ def _check(config: RunConfig) -> RunConfig:
         "fit.iterations": config.fit.iterations,
         "structure.max_cells": config.structure.max_cells,
         "structure.max_mfs": config.structure.max_mfs,
-        "structure.n_folds": config.structure.n_folds,
+        "structure.look_ahead": config.structure.look_ahead,
         "data.n_blocks": config.data.n_blocks,
     }
     for key in ("checkpoint_every", "stop_after", "patience", "batch_size"):
         if getattr(config.fit, key) is not None:
             positive[f"fit.{key}"] = getattr(config.fit, key)
+    for key in ("n_folds", "n_jobs"):
+        if getattr(config.structure, key) is not None:
+            positive[f"structure.{key}"] = getattr(config.structure, key)
     for key, value in positive.items():
         if value < 1:
             raise ConfigError(f"{key}: expected a positive integer, got {value!r}")
@@ -246,11 +264,20 @@ def _check(config: RunConfig) -> RunConfig:
         raise ConfigError(f"device: expected 'cpu', 'cuda' or 'cuda:N', got {config.device!r}")
     if config.fit.lr is not None and config.fit.lr <= 0.0:
         raise ConfigError(f"fit.lr: expected a positive float, got {config.fit.lr!r}")
-    for key in ("fit.weight_decay", "fit.ridge", "structure.ridge"):
+    for key in ("fit.weight_decay", "fit.ridge", "structure.ridge", "structure.min_gain",
+                "structure.gap"):
         section, name = key.split(".")
         value = getattr(getattr(config, section), name)
-        if value < 0.0:
+        if value is not None and value < 0:
             raise ConfigError(f"{key}: expected a number >= 0, got {value!r}")
+    if config.structure.target_r2 is not None and not config.structure.target_r2 <= 1.0:
+        raise ConfigError(
+            f"structure.target_r2: expected an R^2 <= 1 or null, got {config.structure.target_r2!r}"
+        )
+    if not 0.0 <= config.structure.min_rel_gain < 1.0:
+        raise ConfigError(
+            f"structure.min_rel_gain: expected a fraction in [0, 1), got {config.structure.min_rel_gain!r}"
+        )
     return config
 
 
