@@ -56,8 +56,8 @@ def test_defaults_fill_a_minimal_config():
     cfg = load_config(_minimal())
     assert isinstance(cfg, RunConfig)
     assert cfg.model.kind == "flm" and cfg.fit_method == "lstsq"
-    assert cfg.structure.enabled and cfg.structure.score == "val"
-    assert load_config(_minimal(model={"kind": "ffnn"})).fit_method == "adam"
+    assert cfg.structure.enabled and cfg.structure.score == "auto" and cfg.structure.ridge is None
+    assert load_config(_minimal(model={"kind": "ffnn"})).fit_method == "varpro"
 
 
 @pytest.mark.parametrize(
@@ -87,7 +87,7 @@ def test_defaults_fill_a_minimal_config():
             _minimal(model={"kind": "ffnn"}, fit={"method": "lstsq"}),
             [],
             ConfigError,
-            r"^fit\.method: 'lstsq' does not fit model\.kind 'ffnn'; expected one of \['adam'",
+            r"^fit\.method: 'lstsq' does not fit model\.kind 'ffnn'; expected one of \['varpro'",
         ),
         (
             _minimal(model={"mf_counts": {"a": 2, "c": 2}}),

@@ -53,7 +53,7 @@ from neurofuzzy.training import FitDivergedError
 __all__ = ["run", "RunResult", "RunInterrupted", "RunAborted", "build_dataset"]
 
 CHECKPOINT = "checkpoint.pt"
-ITERATIVE = ("adam", "lbfgs", "lm")
+ITERATIVE = ("adam", "lbfgs", "lm", "varpro")
 
 
 class RunInterrupted(Exception):
@@ -331,11 +331,14 @@ def _train(cfg: RunConfig, dataset, run_dir: Path, logger, state, progress: bool
             search = StructureSearch(
                 target_r2=s.target_r2,
                 min_gain=s.min_gain,
+                min_rel_gain=s.min_rel_gain,
                 max_cells=s.max_cells,
                 max_mfs=s.max_mfs,
                 score=s.score,
                 n_folds=s.n_folds,
+                gap=s.gap,
                 ridge=s.ridge,
+                look_ahead=s.look_ahead,
                 n_jobs=s.n_jobs,
                 learnable_peaks=learnable,
             )
@@ -372,16 +375,18 @@ def _train(cfg: RunConfig, dataset, run_dir: Path, logger, state, progress: bool
             device=cfg.device,
         )
     if method in ITERATIVE or method == "hybrid":
-        fit = _fit_iteratively(cfg, model, dataset, run_dir, logger, state, progress)
+        fit = _fit_iteratively(cfg, model, dataset, run_dir, logger, state, progress, structure)
     return model, structure, fit
 
 
-def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, state, progress: bool):
+def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, state, progress: bool,
+                     structure: StructureResult | None):
     """``fit_iterative`` (or ``fit_hybrid``) with TensorBoard logging, checkpoints and resume; a
-    diverged fit is a ``ConfigError`` naming ``fit.lr``."""
+    diverged fit is a ``ConfigError`` naming ``fit.lr``. After a structure search the fit takes
+    the rows and (``hybrid``) the ridge the search resolved."""
     f = cfg.fit
     dtype = next(model.parameters()).dtype
-    cross_validated = cfg.model.kind == "flm" and cfg.structure.enabled and cfg.structure.score == "cv"
+    cross_validated = structure is not None and structure.score == "cv"
     x, y, x_val, y_val = _fit_rows(dataset, cross_validated)
     x, y = x.to(dtype), y.to(dtype)
     if x_val is not None:
@@ -425,7 +430,7 @@ def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, stat
                 x,
                 y,
                 iterations=f.iterations,
-                ridge=f.ridge,
+                ridge=f.ridge if structure is None else structure.ridge,
                 x_val=x_val,
                 y_val=y_val,
                 callback=hybrid_callback,
