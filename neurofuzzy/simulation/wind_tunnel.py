@@ -12,8 +12,22 @@ with alpha +-0.5 deg, beta +-1 deg, body rates +-0.02 rad/s (non-dimensional p b
 r b/2V) and surface commands +-0.05 of the normalised command, divided by the change in surface
 position actually obtained. Two corrections keep the derivatives purely aerodynamic: the yaw
 damper's rudder is cancelled (the rudder command is reset so the surface stays where the
-condition puts it) and the ``aero/coefficient/Cmadot`` moment is removed, since alpha-dot is not
-zero right after ``run_ic()``.
+condition puts it) and the unsteady terms are removed, since alpha-dot and beta-dot are not
+zero right after ``run_ic()``:
+
+- a model with gate properties (the project's ``737-phenomena``: ``aero/alphadot-terms`` and
+  ``aero/betadot-terms`` multiply all its alpha-dot and beta-dot terms, 1 in flight) is evaluated
+  with the gates at 0; each rate derivative is then the change that opening its gate makes,
+  divided by the rate JSBSim used in that evaluation, ``dC/d(alpha_dot cbar/2V) = (C_gate=1 -
+  C_gate=0) / (alpha_dot cbar/2V)`` (likewise ``beta_dot b/2V``): exact for terms linear in the
+  rate, in every axis (lift, side force and moments, with JSBSim's own transfer to the CG);
+- any other model (the stock 737, the 787-8) has its alpha-dot pitching moment
+  (``jsbsim_root.alpha_dot_moment``) subtracted, Cmadot from it, and no other rate derivative
+  (NaN: its beta-dot and alpha-dot force terms, if any, are not separated).
+
+:class:`TrueAerodynamics` puts the same evaluations behind the interface of the analysis's models
+(``neurofuzzy.analysis.derivatives.AeroModel``): the true coefficient as a function of the model
+inputs, so that an analysis can be run on the truth exactly as on the identified models.
 """
 
 from __future__ import annotations
@@ -32,6 +46,7 @@ from neurofuzzy.flight.units import FOOT
 __all__ = [
     "true_derivatives",
     "true_coefficients",
+    "TrueAerodynamics",
     "PerturbationSteps",
     "DERIVATIVES",
     "CONDITION_COLUMNS",
@@ -39,18 +54,24 @@ __all__ = [
 
 _SURFACE_COMMANDS = {"de": "fcs/elevator-cmd-norm", "da": "fcs/aileron-cmd-norm", "dr": "fcs/rudder-cmd-norm"}
 _COEFFS = ("Cx", "Cy", "CN", "Cl", "Cm", "Cn")
+#: gate property of each unsteady rate (models that have them; 1 in flight)
+_GATES = {"alpha_dot": "aero/alphadot-terms", "beta_dot": "aero/betadot-terms"}
+#: the body rate offset where a gate's rate is zero after run_ic (w-dot = q u, v-dot = -r u)
+_RATE_DRIVER = {"alpha_dot": "q", "beta_dot": "r"}
 
 # (output name, coefficient, perturbed input); inputs: alpha, beta, p, q, r (non-dimensional
-# rates), de, da, dr (surface positions), alpha_dot (the model's alpha-dot term, not perturbed)
+# rates), de, da, dr (surface positions), alpha_dot, beta_dot (the model's unsteady terms, not
+# perturbed: see the module docstring)
 _TABLE = (
     ("CNa", "CN", "alpha"), ("CLa", "CL", "alpha"), ("Cma", "Cm", "alpha"), ("Cxa", "Cx", "alpha"),
-    ("CNq", "CN", "q"), ("Cmq", "Cm", "q"), ("Cmadot", "Cm", "alpha_dot"),
+    ("CNq", "CN", "q"), ("Cmq", "Cm", "q"), ("Cmadot", "Cm", "alpha_dot"), ("CNadot", "CN", "alpha_dot"),
     ("CNde", "CN", "de"), ("Cmde", "Cm", "de"),
     ("CYb", "Cy", "beta"), ("Clb", "Cl", "beta"), ("Cnb", "Cn", "beta"),
     ("Clp", "Cl", "p"), ("Cnp", "Cn", "p"),
     ("Clr", "Cl", "r"), ("Cnr", "Cn", "r"),
     ("Clda", "Cl", "da"), ("Cnda", "Cn", "da"),
     ("CYdr", "Cy", "dr"), ("Cldr", "Cl", "dr"), ("Cndr", "Cn", "dr"),
+    ("CYbdot", "Cy", "beta_dot"), ("Cnbdot", "Cn", "beta_dot"),
 )
 DERIVATIVES = tuple(name for name, _, _ in _TABLE)
 # accepted condition columns (SI, radians); see true_derivatives
@@ -87,12 +108,17 @@ class _Tunnel:
                             ("fcs/yaw-trim-cmd-norm", 0.0)):
             fdm[name] = value
         self.span, self.chord = fdm["metrics/bw-ft"] * FOOT, fdm["metrics/cbarw-ft"] * FOOT
+        manager = fdm.get_property_manager()
+        self.gated = all(manager.hasNode(gate) for gate in _GATES.values())
 
     def evaluate(self, c: dict) -> tuple[np.ndarray, dict]:
         """Coefficients ``(6,)`` (Cx, Cy, CN, Cl, Cm, Cn) at condition ``c`` (SI, rad; pitch
-        attitude ``theta``; surfaces as normalised commands ``de_cmd``, ``da_cmd``, ``dr_cmd``)
-        and the resulting state."""
+        attitude ``theta``; surfaces as normalised commands ``de_cmd``, ``da_cmd``, ``dr_cmd``;
+        optional ``gates``: rate -> gate value, default 0) and the resulting state."""
         fdm = self.fdm
+        if self.gated:
+            for rate, gate in _GATES.items():
+                fdm[gate] = c.get("gates", {}).get(rate, 0.0)
         for name, value in flap_settings(self.aircraft.jsbsim_model, self.aircraft.flap_table, c["df"]).items():
             fdm[name] = value
         fdm["ic/terrain-elevation-ft"] = (c["altitude"] - c["h"]) / FOOT
@@ -112,7 +138,8 @@ class _Tunnel:
         fdm.run_ic()
         qs = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"]
         b, cbar = fdm["metrics/bw-ft"], fdm["metrics/cbarw-ft"]
-        m_adot = fdm[self.alpha_dot_moment]
+        # gated models: the gates removed the unsteady terms; others: subtract the alpha-dot moment
+        m_adot = 0.0 if self.gated else fdm[self.alpha_dot_moment]
         m_aero = fdm["moments/m-aero-lbsft"] - m_adot
         coeffs = np.array([
             fdm["forces/fbx-aero-lbs"] / qs,
@@ -129,6 +156,7 @@ class _Tunnel:
             # the removed alpha-dot term and its non-dimensional rate alpha-dot cbar/2V
             "cm_adot": m_adot / (qs * cbar),
             "adot_hat": fdm["aero/alphadot-rad_sec"] * fdm["aero/ci2vel"],
+            "bdot_hat": fdm["aero/betadot-rad_sec"] * fdm["aero/bi2vel"],
             **{k: fdm[v] for k, v in SURFACE_POSITIONS.items()},
         }
         return coeffs, state
@@ -199,9 +227,11 @@ def true_derivatives(conditions: pd.DataFrame, *, aircraft: Aircraft | str | Non
     Returns:
         DataFrame ``(B, ...)``: ``t`` (if given), the condition as evaluated (``V``, ``alpha``,
         ``beta``, ``mach``, ``h_b``) and the derivatives :data:`DERIVATIVES` (body axes about the
-        CG, per rad; rate derivatives per p b/2V, q cbar/2V, r b/2V, Cmadot per alpha-dot
-        cbar/2V, read from the model's own alpha-dot term, NaN if alpha-dot is exactly zero in
-        both alpha evaluations; CLa the wind-axis lift slope CL = CN cos(alpha) + Cx sin(alpha)).
+        CG, per rad; rate derivatives per p b/2V, q cbar/2V, r b/2V; Cmadot, CNadot per
+        alpha-dot cbar/2V and CYbdot, Cnbdot per beta-dot b/2V from the model's own unsteady
+        terms (module docstring: for a model without gates only Cmadot, NaN if alpha-dot is
+        exactly zero in both alpha evaluations; the others NaN); CLa the wind-axis lift slope
+        CL = CN cos(alpha) + Cx sin(alpha)).
     """
     aircraft = load_aircraft(aircraft)
     steps = steps or PerturbationSteps()
@@ -268,6 +298,35 @@ def _height_for_h_b(tunnel: _Tunnel, base: dict, h_b: float) -> float:
     return h
 
 
+def _unsteady_slopes(tunnel: _Tunnel, base: dict, steps: PerturbationSteps) -> dict[str, np.ndarray]:
+    """Rate derivatives ``(6,)`` per ``alpha_dot cbar/2V`` and ``beta_dot b/2V`` at ``base``
+    (module docstring); NaN where the model's terms are not separated."""
+    if not tunnel.gated:
+        # Cm_adot / (alpha-dot cbar/2V): least squares over two alpha evaluations, whose alpha-dot
+        # (from the unbalanced forces right after run_ic) differs from zero
+        delta = math.radians(steps.alpha_deg)
+        states = [tunnel.evaluate({**base, "alpha": base["alpha"] + d})[1] for d in (delta, -delta)]
+        a = np.array([s["adot_hat"] for s in states])
+        m = np.array([s["cm_adot"] for s in states])
+        alpha_dot = np.full(len(_COEFFS), math.nan)
+        alpha_dot[_COEFFS.index("Cm")] = float(a @ m / (a @ a)) if a @ a > 0 else math.nan
+        return {"alpha_dot": alpha_dot, "beta_dot": np.full(len(_COEFFS), math.nan)}
+    slopes = {}
+    for rate, driver in _RATE_DRIVER.items():
+        hat = f"{'a' if rate == 'alpha_dot' else 'b'}dot_hat"
+        condition = base
+        for _ in range(2):
+            closed, _ = tunnel.evaluate(condition)
+            opened, state = tunnel.evaluate({**condition, "gates": {rate: 1.0}})
+            if abs(state[hat]) > 1e-9:
+                break
+            # the rate is zero at this condition: a body rate makes one (w-dot = q u, v-dot = -r u)
+            condition = {**base, driver: base[driver] + steps.rate}
+        # dC/d(rate_hat) = (C_gate=1 - C_gate=0) / rate_hat
+        slopes[rate] = (opened - closed) / state[hat] if abs(state[hat]) > 1e-9 else np.full(len(_COEFFS), math.nan)
+    return slopes
+
+
 def _derivatives_at(tunnel: _Tunnel, base: dict, row: dict, steps: PerturbationSteps) -> dict:
     V = row["V"]
     half_span = tunnel.span / (2.0 * V)
@@ -283,11 +342,6 @@ def _derivatives_at(tunnel: _Tunnel, base: dict, row: dict, steps: PerturbationS
             cl_plus = c_plus[2] * math.cos(s_plus["alpha"]) + c_plus[0] * math.sin(s_plus["alpha"])
             cl_minus = c_minus[2] * math.cos(s_minus["alpha"]) + c_minus[0] * math.sin(s_minus["alpha"])
             slopes["alpha_CL"] = np.array([(cl_plus - cl_minus) / (s_plus["alpha"] - s_minus["alpha"])])
-            # Cmadot = Cm_adot / (alpha-dot cbar/2V): least squares over the two evaluations, whose
-            # alpha-dot (from the unbalanced forces right after run_ic) differs from zero
-            a = np.array([s_plus["adot_hat"], s_minus["adot_hat"]])
-            m = np.array([s_plus["cm_adot"], s_minus["cm_adot"]])
-            slopes["alpha_dot"] = np.array([float(a @ m / (a @ a)) if a @ a > 0 else math.nan])
     # body rates, non-dimensional: p b/2V, q cbar/2V, r b/2V
     for name, ref in (("p", half_span), ("q", half_chord), ("r", half_span)):
         c_plus, _ = tunnel.evaluate({**base, name: base[name] + steps.rate})
@@ -299,12 +353,75 @@ def _derivatives_at(tunnel: _Tunnel, base: dict, row: dict, steps: PerturbationS
         c_plus, s_plus = tunnel.evaluate({**base, cmd: base[cmd] + steps.surface_norm})
         c_minus, s_minus = tunnel.evaluate({**base, cmd: base[cmd] - steps.surface_norm})
         slopes[name] = (c_plus - c_minus) / (s_plus[name] - s_minus[name])
+    slopes.update(_unsteady_slopes(tunnel, base, steps))
     out = {}
     for deriv, coeff, inp in _TABLE:
         if coeff == "CL":
             out[deriv] = float(slopes["alpha_CL"][0])
-        elif inp == "alpha_dot":
-            out[deriv] = float(slopes["alpha_dot"][0])
         else:
             out[deriv] = float(slopes[inp][_COEFFS.index(coeff)])
     return out
+
+
+class TrueAerodynamics:
+    """The true coefficient of the JSBSim aircraft as a model of named inputs: what the analysis
+    takes of an identified model (``neurofuzzy.analysis.derivatives.AeroModel``), so that an
+    analysis run on it gives the truth of what it measures.
+
+    ``__call__(x: (B, k))`` with ``x`` in the order of ``input_names`` (SI, rad, rad/s: a
+    processed-table row) returns ``(B,)``: the static coefficient at the row's ``alpha``,
+    ``beta``, ``mach``, ``h_b``, body rates and surfaces (:func:`true_coefficients`) plus the
+    unsteady terms at its ``alpha_dot`` and ``beta_dot``, ``dC/d(alpha_dot cbar/2V) alpha_dot
+    cbar/2V + dC/d(beta_dot b/2V) beta_dot b/2V`` (for a model without gates only Cmadot is
+    known; a NaN derivative of a rate the row holds makes the value NaN). Inputs JSBSim's model
+    has no term for (``phi``, ``k1``, ``k2``, ``hdot``) are ignored; ``fixed`` gives condition
+    columns that are not inputs (default flaps 30 deg). The altitude is ``h_b b`` above a
+    sea-level runway. No autograd: the analysis's central differences are the way to
+    differentiate it.
+
+    Args:
+        coefficient: ``"Cx"``, ``"Cy"``, ``"CN"``, ``"Cl"``, ``"Cm"`` or ``"Cn"``.
+        input_names: the inputs, which must include ``alpha``, ``beta``, ``mach`` and ``h_b``.
+        aircraft: aircraft config (default the JSBSim 737).
+        envelope: name -> (min, max), reported as the training envelope (default: none).
+        fixed: condition columns held at these values (SI).
+        steps: half-steps of the rate derivatives' evaluations.
+    """
+
+    def __init__(self, coefficient: str, input_names, *, aircraft: Aircraft | str | None = None,
+                 envelope: dict | None = None, fixed: dict | None = None, steps: PerturbationSteps | None = None):
+        if coefficient not in _COEFFS:
+            raise ValueError(f'TrueAerodynamics: invalid coefficient "{coefficient}". Must be one of {list(_COEFFS)}')
+        self.coefficient = coefficient
+        self.input_names = tuple(input_names)
+        missing = [name for name in ("alpha", "beta", "mach", "h_b") if name not in self.input_names]
+        if missing:
+            raise ValueError(f"TrueAerodynamics: input_names lack {missing} (given {list(self.input_names)})")
+        self.envelope = dict(envelope or {})
+        self.fixed = dict(fixed or {})
+        self.steps = steps or PerturbationSteps()
+        self.aircraft = load_aircraft(aircraft)
+        self._tunnel = _Tunnel(self.aircraft)
+
+    def __call__(self, x):
+        import torch
+
+        if x.ndim != 2 or x.shape[1] != len(self.input_names):
+            raise ValueError(f"TrueAerodynamics: x must be (B, {len(self.input_names)}), got {tuple(x.shape)}")
+        values = x.detach().to(torch.float64).cpu().numpy()  # (B, k)
+        frame = pd.DataFrame(values, columns=list(self.input_names)).assign(**self.fixed)
+        table = _prepare(frame, self.aircraft)
+        k = _COEFFS.index(self.coefficient)
+        out = np.empty(len(table))
+        for i, row in enumerate(table.to_dict("records")):
+            base, c0, _ = _base_condition(self._tunnel, row, i)
+            value = float(c0[k])
+            rates = {"alpha_dot": frame["alpha_dot"].iloc[i] * self._tunnel.chord / (2.0 * row["V"])
+                     if "alpha_dot" in frame else 0.0,
+                     "beta_dot": frame["beta_dot"].iloc[i] * self._tunnel.span / (2.0 * row["V"])
+                     if "beta_dot" in frame else 0.0}
+            if any(rates.values()):
+                slopes = _unsteady_slopes(self._tunnel, base, self.steps)
+                value += sum(float(slopes[rate][k]) * hat for rate, hat in rates.items() if hat)
+            out[i] = value
+        return torch.as_tensor(out, dtype=x.dtype)
