@@ -117,7 +117,7 @@ ensembles:
 analysis:
   set_point_derivatives: [CNa, Cma, Cmde, CYb, Cnb, Cndr, Cnr, Clb, Clp]  # Table 4
   longitudinal_path: [CNa, Cma, Cmde]                # Fig. 6
-  lateral_path: [CYb, Cnb, Cnr, Cndr]                # Fig. 7
+  lateral_path: [CYb, Cnb, Cnr, Cndr, Clb, Clp]      # Fig. 7
   oscillatory_path: [CNa_osc, Cma_osc, Cmq_osc, Cnr_osc]
   path_model: FLM                # the model whose derivatives are drawn along the path and analysed (the paper's)
   set_point_overrides: {}        # inputs fixed at the set points besides the defaults, SI (e.g. {da: 0.0, dr: 0.0})
@@ -136,7 +136,7 @@ analysis:
     n_points: 72
   identifiability: {max_relative_width: 0.5, min_excitation: 3.0, min_support: 10, support_steps: 2.0,
                     max_model_disagreement: 0.1}
-  title: Aerodynamic analysis of a windshear landing from its flight data
+  title: ''                      # empty: from the flight (aircraft, landing or climb, windshear or not)
   r2_target: 0.95                # held-out R^2 a model must reach (the paper's)
 
 # --- windshear hazard (neurofuzzy.analysis.windshear.WindshearConfig) -----------------------------

@@ -45,9 +45,12 @@ def test_flight_summary_rows():
     summary = flight_summary(processed(), {"scenario": "crosswind"})
     assert list(summary.columns) == ["quantity", "value", "unit"]
     values = dict(zip(summary["quantity"], summary["value"]))
-    assert values["scenario"] == "crosswind"
-    assert values["first time on the ground (touchdown)"] == "18.00"
+    assert values["scenario (simulated)"] == "crosswind"
+    assert values["touchdown"] == "18.00" and values["phase"] == "landing"
     assert values["duration"] == "19.75"
+    assert values["height of the CG above ground, first / last"] == f"{60 / 0.3048:.0f} / {2 / 0.3048:.0f}"  # ft
+    # the record's touchdown, where given, is the one shown
+    assert dict(zip(*flight_summary(processed(), {"touchdown_time": 17.9}).iloc[:, :2].T.values))["touchdown"] == "17.90"
     with pytest.raises(ValueError, match=r"lacks the column\(s\) \['beta'\]"):
         flight_summary(processed().drop(columns="beta"))
 
@@ -58,23 +61,30 @@ def test_write_report_tables_figures_and_rebuild(tmp_path):
     extra = figures.coefficient_histories(processed(), {"FLM": {"Cm": processed()["Cm"] * 1.01}},
                                           tmp_path / "figs" / "coefficients.png", coefficients=("Cm", "CN"))
     wind = pd.DataFrame({"t": [0.0, 1.0], "W_x": [5.0, 4.0]})
+    verdicts = table4().assign(identifiable=[True, False], reason=["identified", "models disagree"])
     path = write_report(tmp_path, flight=flight_summary(processed()), table2=wind, table3=table3(), table4=table4(),
-                        figures={png: "The flight."}, extra_tables={"identifiability": table4().assign(identifiable=True)})
+                        figures={png: "The flight."}, extra_tables={"identifiability": verdicts})
     assert path == tmp_path / "report.md"
     assert tuple(pd.read_csv(tmp_path / "table3_models.csv").columns) == TABLE3_COLUMNS
     assert tuple(pd.read_csv(tmp_path / "table4_derivatives.csv").columns) == TABLE4_COLUMNS
     assert pd.read_csv(tmp_path / "table2_wind.csv")["W_x"].tolist() == [5.0, 4.0]
     text = path.read_text()
+    headings = [line for line in text.splitlines() if line.startswith("## ")]
+    assert headings[0] == "## Findings"  # the findings come first
     for heading in ("## The flight", "## Table 2", "## Table 3", "## Table 4", "## Identifiability", "## Figures"):
-        assert heading in text
+        assert any(h.startswith(heading) for h in headings), heading
     assert "1 of 2 models reach R^2 >= 0.95" in text and "Cm FFNN (0.93)" in text
     assert "| samples | 80 |  |" in text  # empty unit stays empty
     assert "![Figure 1. The flight.](fig01_flight.png)" in text
     assert "(figs/coefficients.png)" in text  # found although not listed
-    assert "| Cma | alpha=0 deg | -1 | -1.1 | [-1.2, -1] | -10 | -1.3 | n/a | -30 |" in text  # signed error %
+    # truth beside the estimates, the signed error %, the verdict, and the 30 % miss flagged
+    assert ("| Cma | alpha=0 deg | 1/rad | -1 | -1.1 | [-1.2, -1] | -10 | yes | -1.3 | n/a | -30 | models disagree "
+            "| FFNN -30 % off the truth |") in text
+    assert "**Cma** [1/rad]: FLM -1.1 [-1.2, -1] at alpha=0 deg (truth -1)" in text  # identified, in the findings
+    assert "1 of 2 set-point estimates" in text and "1 models disagree" in text
     html = (tmp_path / "report.html").read_text()
-    assert '<img src="fig01_flight.png"' in html and '<img src="figs/coefficients.png"' in html
-    assert "<th>r2_val</th>" in html
+    assert '<img src="data:image/png;base64,' in html and '<img src="fig01' not in html  # self-contained
+    assert "<th>R^2 held-out blocks</th>" in html and "r2_val" not in html
     assert extra.is_file()
     # rebuilding from the folder alone gives the same report
     (tmp_path / "report.md").unlink()
@@ -130,8 +140,9 @@ def test_figures_write_pngs(tmp_path):
     t = np.linspace(0, 20, 81)
     histories = pd.DataFrame({"t": t, "Cma": -1 + 0.1 * np.sin(t), "Cma_lower": -1.2 + 0.1 * np.sin(t),
                               "Cma_upper": -0.8 + 0.1 * np.sin(t), "Cnr": -0.2 + 0 * t})
-    assert figures.derivative_histories(histories, ["Cma", "Cnr"], tmp_path / "d.png",
-                                        truth=pd.DataFrame({"t": [5.0], "Cma": [-1.0]})).is_file()
+    assert figures.derivative_histories({"FLM": histories, "FFNN": histories}, ["Cma", "Cnr"], tmp_path / "d.png",
+                                        truth=pd.DataFrame({"t": [5.0], "Cma": [-1.0]}), touchdown=18.0).is_file()
+    assert figures.derivative_label("Cmq_osc") == "Cmq + Cmadot [per q cbar/2V]"
     ge = pd.DataFrame({"case": ["static"] * 3 + ["dynamic"] * 3, "h_b": [0.1, 0.5, 1.0] * 2,
                        "CN": [0.6, 0.5, 0.45, 0.62, 0.52, 0.46]})
     assert figures.ground_effect_curves(ge, ["CN"], tmp_path / "g.png").is_file()
@@ -139,7 +150,7 @@ def test_figures_write_pngs(tmp_path):
     loops = sideslip_loops({"Cn": model}, {"V": 70.0}, b=34.0, config=HysteresisConfig(coefficients=("Cn",)))
     assert figures.hysteresis_loops(loops, tmp_path / "h.png").is_file()
     with pytest.raises(ValueError, match=r"lacks the column\(s\) \['Cnb'\]"):
-        figures.derivative_histories(histories, ["Cnb"], tmp_path / "x.png")
+        figures.derivative_histories({"FLM": histories}, ["Cnb"], tmp_path / "x.png")
     with pytest.raises(ValueError, match="no loops"):
         figures.hysteresis_loops([], tmp_path / "x.png")
 
@@ -222,7 +233,8 @@ def test_windshear_figure(tmp_path):
     t = np.linspace(0, 60, 241)
     state = pd.DataFrame({"t": t, "W_x": 10 - 0.1 * t, "W_y": 5 + 0 * t, "W_z": 0.5 * np.sin(t / 10)})
     hazard = pd.DataFrame({"t": t, "F": 0.05 + 0.1 * np.sin(t / 5), "F_bar": 0.05 + 0.02 * np.sin(t / 10)})
-    png = figures.windshear_history(state, hazard, tmp_path / "fig12_windshear.png", truth=hazard, threshold=0.13)
+    png = figures.windshear_history(state, hazard, tmp_path / "fig12_windshear.png", truth=state, truth_hazard=hazard,
+                                    threshold=0.13, touchdown=50.0)
     assert png.is_file()
     with pytest.raises(ValueError, match=r"lacks the column\(s\) \['W_y'\]"):
         figures.windshear_history(state.drop(columns="W_y"), hazard, tmp_path / "x.png")

@@ -8,8 +8,10 @@ identifiability, derivatives and oscillatory derivatives along the path (Figs. 6
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable, Mapping
+import warnings
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,12 +30,15 @@ from neurofuzzy.analysis.ground_effect import GroundEffectConfig, ground_effect
 from neurofuzzy.analysis.hysteresis import HysteresisConfig, loop_table, sideslip_loops
 from neurofuzzy.analysis.oscillation import oscillatory_derivatives
 from neurofuzzy.config import from_mapping
+from neurofuzzy.errors import EnvelopeWarning
 
-__all__ = ["AnalysisConfig", "ModelAnalysis", "analyse_models", "IDENTIFIABILITY_COLUMNS"]
+__all__ = ["AnalysisConfig", "ModelAnalysis", "analyse_models", "IDENTIFIABILITY_COLUMNS", "EXTRAPOLATION_COLUMNS"]
 
 #: Columns of the identifiability table the report shows, in order.
 IDENTIFIABILITY_COLUMNS = ("derivative", "condition", "model", "excitation", "relative_width", "outside",
                            "support", "disagreement", "identifiable", "reason")
+#: Columns of :attr:`ModelAnalysis.extrapolation`: where an analysis drove a model outside its envelope.
+EXTRAPOLATION_COLUMNS = ("model", "analysis", "message")
 
 
 @dataclass(frozen=True)
@@ -41,20 +46,22 @@ class AnalysisConfig:
     """What :func:`analyse_models` computes.
 
     ``path_model``: the model label whose derivatives are drawn along the path (Figs. 6-7) and
-    analysed for ground effect and hysteresis (the paper uses the FLM). ``set_point_overrides``:
-    inputs fixed at the Table-4 set points besides the defaults (e.g. ``{"da": 0.0, "dr": 0.0}``).
+    analysed for ground effect and hysteresis (the paper uses the FLM); the derivatives along the
+    path are drawn for every model kind. ``set_point_overrides``: inputs fixed at the Table-4 set
+    points besides the defaults (e.g. ``{"da": 0.0, "dr": 0.0}``). ``title``: the report's title;
+    empty: from the flight (aircraft, landing or climb, windshear found or not).
     """
 
     set_point_derivatives: tuple[str, ...] = ("CNa", "Cma", "Cmde", "CYb", "Cnb", "Cndr", "Cnr", "Clb", "Clp")
     longitudinal_path: tuple[str, ...] = ("CNa", "Cma", "Cmde")
-    lateral_path: tuple[str, ...] = ("CYb", "Cnb", "Cnr", "Cndr")
+    lateral_path: tuple[str, ...] = ("CYb", "Cnb", "Cnr", "Cndr", "Clb", "Clp")
     oscillatory_path: tuple[str, ...] = ("CNa_osc", "Cma_osc", "Cmq_osc", "Cnr_osc")
     path_model: str = "FLM"
     set_point_overrides: Mapping[str, float] = field(default_factory=dict)
     ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
     hysteresis: HysteresisConfig = field(default_factory=HysteresisConfig)
     identifiability: IdentifiabilityConfig = field(default_factory=IdentifiabilityConfig)
-    title: str = "Aerodynamic analysis of a windshear landing from its flight data"
+    title: str = ""
     r2_target: float = 0.95
 
     @classmethod
@@ -73,11 +80,15 @@ class ModelAnalysis:
 
     ``set_points``: the Table-4 conditions; ``table4``: the set-point derivatives
     (``TABLE4_COLUMNS``); ``identifiability``: the verdict per derivative, condition and model;
-    ``histories``/``oscillatory``: derivatives along the airborne path (``t`` and names);
+    ``histories``/``oscillatory``: the path model's derivatives along the airborne path (``t`` and
+    names), ``model_histories``: every model kind's (label -> frame, the path model's first);
     ``ground_effect``: the curves against h/b (None where the flight never flew in ground effect);
-    ``loops``/``loop_table``: the sideslip loops and their summary; ``touchdown``: the first ground
-    row's time [s] (None when all rows are airborne); ``not_applicable``: analysis -> why this
-    flight holds nothing for it.
+    ``loops``/``loop_table``: the sideslip loops and their summary (with ``model`` and
+    ``mean_value``, the coefficient averaged over the loop); ``touchdown``: the first ground row's
+    time [s] (None when all rows are airborne); ``not_applicable``: analysis -> why this flight
+    holds nothing for it; ``extrapolation``: each place an analysis drove a model outside its
+    training envelope (:data:`EXTRAPOLATION_COLUMNS`; one :class:`EnvelopeWarning` per model
+    sums them up).
     """
 
     set_points: pd.DataFrame
@@ -91,6 +102,8 @@ class ModelAnalysis:
     touchdown: float | None = None
     not_applicable: dict[str, str] = field(default_factory=dict)
     rows: str = "airborne"
+    model_histories: dict[str, pd.DataFrame] = field(default_factory=dict)
+    extrapolation: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=EXTRAPOLATION_COLUMNS))
 
     def airborne(self, processed: pd.DataFrame) -> pd.DataFrame:
         """The rows of ``processed`` the models were trained on (column ``rows``, where it has one)."""
@@ -133,18 +146,43 @@ def analyse_models(
             touchdown = float(processed["t"].iloc[int(np.argmax(~on))])
     airborne = processed[processed[rows].astype(bool)] if rows in processed.columns else processed
     path_models = models[config.path_model]
+    labels = [config.path_model, *(label for label in models if label != config.path_model)]
+    extrapolation: list[tuple[str, str, str]] = []
+
+    @contextlib.contextmanager
+    def envelope(label: str, analysis: str) -> Iterator[None]:
+        # the EnvelopeWarnings of one analysis of one model kind, kept for the report and summed up below
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield
+        for w in caught:
+            if issubclass(w.category, EnvelopeWarning):
+                # an ensemble's members repeat their central model's warning: each place once
+                if (label, analysis, str(w.message)) not in extrapolation:
+                    extrapolation.append((label, analysis, str(w.message)))
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
     set_points = set_point_conditions(processed, overrides=config.set_point_overrides)
     if true_derivatives is not None:
         truth = set_point_truth(set_points, true_derivatives(set_points.drop(columns=["condition", "sweep"])))
-    table4 = set_point_table(models, set_points, config.set_point_derivatives, aircraft=lengths, truth=truth)
+    parts = []
+    for label in models:
+        with envelope(label, "set points (Table 4)"):
+            parts.append(set_point_table({label: models[label]}, set_points, config.set_point_derivatives,
+                                         aircraft=lengths, truth=truth))
+    table4 = pd.concat(parts, ignore_index=True)
     # the models were trained on the flight's airborne rows: their density is the support
     verdict = identifiability(table4, models, conditions=set_points, training=airborne,
                               config=config.identifiability)
-    histories = derivatives_along_path(path_models, airborne, config.longitudinal_path + config.lateral_path,
-                                       aircraft=lengths)
-    oscillatory = oscillatory_derivatives(path_models, airborne, config.oscillatory_path, aircraft=lengths,
-                                          config=config.ground_effect.oscillation)
+    model_histories = {}
+    for label in labels:
+        with envelope(label, "derivatives along the path (Figs. 6-7)"):
+            model_histories[label] = derivatives_along_path(
+                models[label], airborne, config.longitudinal_path + config.lateral_path, aircraft=lengths)
+    with envelope(config.path_model, "oscillatory derivatives"):
+        oscillatory = oscillatory_derivatives(path_models, airborne, config.oscillatory_path, aircraft=lengths,
+                                              config=config.ground_effect.oscillation)
     not_applicable: dict[str, str] = {}
     ground = None
     low = float(airborne["h_b"].min()) if "h_b" in airborne.columns and len(airborne) else math.nan
@@ -154,11 +192,24 @@ def analyse_models(
             f"the flight's lowest airborne h/b is {low:.3g}, above h_b_max {config.ground_effect.h_b_max:g}: "
             "it never flew in ground effect")
     else:
-        ground = ground_effect(path_models, processed, aircraft=lengths, config=config.ground_effect)
+        with envelope(config.path_model, "ground effect (Figs. 8-10)"):
+            ground = ground_effect(path_models, processed, aircraft=lengths, config=config.ground_effect)
     # hysteresis about the beta-sweep set point closest to zero sideslip (its mean is set per loop)
     lateral = set_points[set_points["sweep"] == "beta"]
     base = lateral.iloc[int(np.argmin(np.abs(lateral["beta"].to_numpy())))].drop(["condition", "sweep"])
-    loops = sideslip_loops(path_models, base, aircraft=lengths, config=config.hysteresis)
-    return ModelAnalysis(set_points=set_points, table4=table4, identifiability=verdict, histories=histories,
-                         oscillatory=oscillatory, ground_effect=ground, loops=loops, loop_table=loop_table(loops),
-                         touchdown=touchdown, not_applicable=not_applicable, rows=rows)
+    with envelope(config.path_model, "hysteresis loops (Fig. 11)"):
+        loops = sideslip_loops(path_models, base, aircraft=lengths, config=config.hysteresis)
+    loops_summary = loop_table(loops)
+    loops_summary.insert(0, "model", config.path_model)
+    loops_summary["mean_value"] = [float(np.mean(loop.value)) for loop in loops]
+    extrapolated = pd.DataFrame(extrapolation, columns=list(EXTRAPOLATION_COLUMNS))
+    for label, rows_of in extrapolated.groupby("model", sort=False):
+        warnings.warn(
+            f"{label}: {len(rows_of)} evaluation(s) outside the training envelope, where the model "
+            f"extrapolates ({'; '.join(f'{n} in {a}' for a, n in rows_of['analysis'].value_counts(sort=False).items())}); "
+            "the report lists them", EnvelopeWarning, stacklevel=2)
+    return ModelAnalysis(set_points=set_points, table4=table4, identifiability=verdict,
+                         histories=model_histories[config.path_model], oscillatory=oscillatory,
+                         ground_effect=ground, loops=loops, loop_table=loops_summary, touchdown=touchdown,
+                         not_applicable=not_applicable, rows=rows, model_histories=model_histories,
+                         extrapolation=extrapolated)

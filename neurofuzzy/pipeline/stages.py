@@ -46,7 +46,7 @@ from neurofuzzy._threads import torch_threads
 from neurofuzzy.analysis import figures as analysis_figures
 from neurofuzzy.analysis.derivatives import set_point_conditions, set_point_truth
 from neurofuzzy.analysis.ensemble import ModelEnsemble, bootstrap_flm, ffnn_ensemble
-from neurofuzzy.analysis.report import render_analysis
+from neurofuzzy.analysis.report import render_analysis, table2_with_truth
 from neurofuzzy.analysis.section6 import ModelAnalysis, analyse_models
 from neurofuzzy.analysis.windshear import WindshearConfig, exceedances, hazard_table
 from neurofuzzy.export import load_model
@@ -414,20 +414,35 @@ def report_stage(run_dir: Path, record: RecordStage, compat: CompatStage, coeffi
                  models: ModelsStage, windshear: WindshearStage, analysis: ModelAnalysis, config: PipelineConfig,
                  truth: Truth | None = None, figures: Mapping[Path, str] | None = None) -> Path:
     """Fig. 12 and the report with Tables 2-4 and Figs. 1, 5-11; ``figures``: further figures
-    already drawn (Figs. 1-3 of the processing) -> captions."""
+    already drawn (Figs. 1-3 of the processing), captioned by the report's defaults. A simulated
+    flight's truth goes beside the estimates: the true wind in Table 2 and Fig. 12."""
     run_dir = Path(run_dir)
+    touchdown = record.record.meta.get("touchdown_time")
+    heading = compat.state.attrs.get("runway_heading")
     windshear.hazard.to_csv(run_dir / FILES["windshear"], index=False)
     windshear.exceedances.to_csv(run_dir / FILES["exceedances"], index=False)
+    true_wind = None if truth is None else truth.table
     fig12 = analysis_figures.windshear_history(compat.state, windshear.hazard, run_dir / FILES["fig12"],
-                                               truth=windshear.truth_hazard, threshold=config.windshear.threshold)
-    meta = {"source": record.diagnostics.get("source"), "aircraft": record.aircraft.name,
-            **({} if truth is None else truth.meta)}
-    touchdown = record.record.meta.get("touchdown_time")
-    if touchdown is not None:
-        meta["touchdown_time"] = touchdown
-    return render_analysis(run_dir, coefficients.processed, models.ensembles, analysis, table2=compat.table2,
+                                               truth=true_wind, truth_hazard=windshear.truth_hazard,
+                                               threshold=config.windshear.threshold, touchdown=touchdown)
+    source = record.diagnostics.get("source")
+    if source is not None and Path(source).resolve().is_relative_to(run_dir.resolve()):
+        source = Path(source).resolve().relative_to(run_dir.resolve()).as_posix()
+    meta = {"aircraft": record.aircraft.name, "source": source,
+            "scenario": None if truth is None else truth.meta.get("scenario"),
+            "touchdown_time": touchdown if touchdown is not None else (None if truth is None else truth.meta.get("touchdown_time")),
+            "runway_heading_deg": None if heading is None else math.degrees(heading) % 360.0}
+    table2 = compat.table2
+    if table2 is not None and true_wind is not None:
+        table2 = table2_with_truth(table2, true_wind, 0.0 if heading is None else heading)
+    return render_analysis(run_dir, coefficients.processed, models.ensembles, analysis, table2=table2,
                            table3=models.table3, path_truth=None if truth is None else truth.path_derivatives,
-                           meta=meta, extra_figures={**(figures or {}), fig12: None}, config=config.analysis)
+                           meta={k: v for k, v in meta.items() if v is not None},
+                           facts={"windshear_threshold": repr(config.windshear.threshold)},
+                           extra_figures={**{path: None for path in (figures or {})}, fig12: None},
+                           data_tables=None if windshear.truth_hazard is None
+                           else {"windshear_truth": windshear.truth_hazard},
+                           config=config.analysis)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -525,6 +540,8 @@ def analyse(
         with stage("analysis", "section-VI analyses: derivatives, oscillation, ground effect, hysteresis"):
             analysis = analysis_stage(coefficients.processed, models, record.aircraft, config.analysis, truth,
                                       rows=config.models.rows)
+            # one EnvelopeWarning per model reaches the console; each place it sums up, here
+            diagnostics["analysis"] = {"extrapolation": analysis.extrapolation.to_dict("records")}
         with stage("report", "figures and report"):
             report = report_stage(run_dir, record, compat, coefficients, models, windshear, analysis, config, truth,
                                   process_figures)
