@@ -9,7 +9,8 @@
 Each function draws on a matplotlib ``Figure`` with the Agg canvas (no pyplot state), writes the
 PNG to ``path`` and returns the path. Times are shown relative to touchdown where it is known
 (``record.meta["touchdown_time"]``); angles in degrees, speeds in knots, heights in feet, as in
-the paper (the report's units; the tables stay SI).
+the paper (the report's units; the tables stay SI). The style is the project's one
+(``neurofuzzy._plotting``): legends above their panels, outside the data, touchdown dashed at 0.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from neurofuzzy._plotting import legend_above, mark_touchdown, save, time_axis
 from neurofuzzy.flight.atmosphere import G0
 from neurofuzzy.flight.frames import body_to_ned
 from neurofuzzy.flight.trajectory import trajectory_vs_gps
@@ -29,15 +30,11 @@ from neurofuzzy.flight.units import DEG_PER_RAD, FOOT, KNOT
 __all__ = ["flight_data_figure", "trajectory_figure", "heading_figure"]
 
 _KT = 1.0 / KNOT  # (m/s) -> kt
-_DPI = 110
 
 
 def _time_axis(record, t):
     """``(t - t0, label)``: time from touchdown where the record knows it, else the record time."""
-    t0 = record.meta.get("touchdown_time")
-    if t0 is not None and np.isfinite(t0):
-        return np.asarray(t) - t0, "time from touchdown [s]"
-    return np.asarray(t), "time [s]"
+    return time_axis(t, record.meta.get("touchdown_time"))
 
 
 def _channel(record, name, scale=1.0):
@@ -46,14 +43,6 @@ def _channel(record, name, scale=1.0):
         return None
     ch = record[name]
     return ch.t, ch.values * scale
-
-
-def _save(fig: Figure, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    FigureCanvasAgg(fig)
-    fig.savefig(path, dpi=_DPI)
-    return path
 
 
 def _measured(ax, record, name, scale, shift, label, **style):
@@ -104,8 +93,8 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
     angles = ", ".join(
         f"{label} {state[name].mean() * DEG_PER_RAD:+.2f} deg" for name, label in (("b_alpha", r"$b_\alpha$"), ("b_psi", r"$b_\psi$"))
     )
-    ax.text(0.99, 0.5, f"vane and heading biases: {angles}", transform=ax.transAxes, ha="right",
-            va="center", fontsize=8, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"})
+    # the angle biases as a line of the legend, not a box over the data
+    ax.plot([], [], linestyle="none", label=f"vane and heading biases: {angles}")
     ax.margins(y=0.3)
 
     ax = axes[4]
@@ -135,19 +124,19 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
     twin = ax.twinx()
     twin.plot(t, state["h"] * (1.0 / FOOT), color="tab:gray", label="$h$ estimated")
     twin.set_ylabel("height above ground [ft]")
-    twin.legend(loc="lower right", fontsize=8)
+    ax.plot([], [], color="tab:gray", label="$h$ estimated (right axis)")
 
     ground = ~processed["airborne"].to_numpy(dtype=bool)
     for ax in axes:
         if ground.any():
             ax.axvspan(tp[ground][0], tp[-1], color="0.9", zorder=0)
+        mark_touchdown(ax, record.meta.get("touchdown_time"), label=False)
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper left", fontsize=8, ncol=2)
-    axes[3].legend(loc="center left", fontsize=8)  # the bias lines sit near the panel's edges
+        legend_above(ax, ncol=3)
     for ax in axes[-2:]:
         ax.set_xlabel(xlabel)
-    fig.suptitle("Time histories of flight data (shaded: on the ground)")
-    return _save(fig, path)
+    fig.suptitle("Time histories of flight data (shaded: on the ground; touchdown dashed)")
+    return save(fig, path)
 
 
 def trajectory_figure(state: pd.DataFrame, record, path) -> Path:
@@ -179,10 +168,18 @@ def trajectory_figure(state: pd.DataFrame, record, path) -> Path:
         color="tab:green", angles="uv", scale_units="inches", scale=40.0, width=0.003,
     )
     ax_track.quiverkey(arrows, 0.9, 0.08, 20.0, "wind 20 kt", labelpos="N")
+    # where the record starts and where the aircraft touches down
+    xs, ys = state["x_N"].to_numpy() - x0, state["y_E"].to_numpy() - y0
+    ax_track.plot(ys[0], xs[0], marker="o", color="k", linestyle="none", label=f"start ({xlabel.split(' [')[0]} {t[0]:.0f} s)")
+    touchdown = record.meta.get("touchdown_time")
+    if touchdown is not None and np.isfinite(touchdown):
+        ax_track.plot(np.interp(touchdown, state["t"], ys), np.interp(touchdown, state["t"], xs), marker="v",
+                      color="tab:red", markersize=8, linestyle="none", label="touchdown")
+    else:
+        ax_track.plot(ys[-1], xs[-1], marker="s", color="k", linestyle="none", label="end of the record")
     ax_track.set_xlabel("east [m]")
     ax_track.set_ylabel("north [m]")
     ax_track.set_aspect("equal", adjustable="datalim")
-    ax_track.set_title("Ground track")
 
     ax_height.plot(t, state["h"] * (1.0 / FOOT), color="tab:blue", label="integrated height of the CG")
     _measured(ax_height, record, "h_radio", (1.0 / FOOT), state["t"].iloc[0] - t[0], "radio altitude (recorded)",
@@ -195,11 +192,13 @@ def trajectory_figure(state: pd.DataFrame, record, path) -> Path:
     ax_wind.plot(t, state["W_z"] * _KT, color="tab:green", label="$W_z$ downdraft")
     ax_wind.set_ylabel("wind, runway axes [kt]")
     ax_wind.set_xlabel(xlabel)
+    for ax in (ax_height, ax_wind):
+        mark_touchdown(ax, record.meta.get("touchdown_time"))
     for ax in (ax_track, ax_height, ax_wind):
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        legend_above(ax, ncol=4)
     fig.suptitle("Flight trajectory with horizontal and vertical wind profiles")
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def heading_figure(state: pd.DataFrame, record, path) -> Path:
@@ -241,7 +240,8 @@ def heading_figure(state: pd.DataFrame, record, path) -> Path:
     ax_rudder.set_ylabel("rudder deflection [deg]")
     ax_rudder.set_xlabel(xlabel)
     for ax in (ax_angle, ax_rudder):
+        mark_touchdown(ax, record.meta.get("touchdown_time"))
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        legend_above(ax, ncol=3)
     fig.suptitle("Time histories of heading, tracking angles and rudder position")
-    return _save(fig, path)
+    return save(fig, path)
