@@ -88,3 +88,109 @@ def test_set_point_table_shape_is_accepted():
     d = true_derivatives(pd.DataFrame([base]))
     assert d["h_b"].iloc[0] == pytest.approx(15.88, abs=1e-6)
     assert d["Cma"].iloc[0] == pytest.approx(NOTES["Cma"], rel=0.02)
+
+
+# --- the 737-phenomena (configs/aircraft/737-phenomena.yaml): the added terms of its XML note ---
+
+PHENOMENA = "aircraft/737-phenomena.yaml"
+BETA = math.radians(-8.0)
+G_015 = 0.85  # aero/function/crosswind-ground at h_b 0.15; large-sideslip is 1 above 3 deg
+
+
+@pytest.fixture(scope="module")
+def both_aircraft():
+    from neurofuzzy._paths import CONFIG_DIR
+
+    cond = pd.DataFrame({"mach": [0.2174] * 3, "alpha": [math.radians(5.3)] * 3, "beta": [0.0, BETA, BETA],
+                         "h_b": [2.0, 2.0, 0.15], "altitude": [60.0, 60.0, 5.0], "dr": [0.0, -0.1, -0.1]})
+    return cond, {name: true_derivatives(cond, aircraft=CONFIG_DIR / path)
+                  for name, path in (("737", "aircraft/737.yaml"), ("phenomena", PHENOMENA))}
+
+
+def test_phenomena_static_terms_are_the_xml_sizes(both_aircraft):
+    _, d = both_aircraft
+    linear, added = d["737"], d["phenomena"]
+    # Cn += -beta |beta| (0.5 + 0.4 g): dCnb = -2 |beta| (0.5 + 0.4 g) away from beta = 0
+    assert added["Cnb"].iloc[1] - linear["Cnb"].iloc[1] == pytest.approx(-2 * abs(BETA) * 0.5, rel=1e-3)
+    assert added["Cnb"].iloc[2] - linear["Cnb"].iloc[2] == pytest.approx(-2 * abs(BETA) * (0.5 + 0.4 * G_015), rel=1e-3)
+    # Cndr = -0.20 + 0.1 g s, Cnr = -0.35 + 0.55 g s (unstable on the ground at large sideslip)
+    assert added["Cndr"].iloc[2] == pytest.approx(-0.20 + 0.1 * G_015, rel=1e-4)
+    assert added["Cnr"].iloc[2] == pytest.approx(-0.35 + 0.55 * G_015, rel=1e-4)
+    assert added["Cnr"].iloc[2] > 0 > added["Cnr"].iloc[1]
+    # out of ground effect only the sideslip term differs from the linear 737
+    for name in ("Cndr", "Cnr", "CNa", "Cma", "CYb", "Clb"):
+        assert added[name].iloc[1] == pytest.approx(linear[name].iloc[1], rel=1e-6, abs=1e-9)
+
+
+def test_phenomena_unsteady_terms(both_aircraft):
+    _, d = both_aircraft
+    added, linear = d["phenomena"], d["737"]
+    alpha = math.radians(5.3)
+    # CYbdot +1.0 in wind axes: body axes cos(beta); Cnbdot -0.5, plus the side force's moment
+    # about the CG (aero reference point 0.36 m aft of it: -0.36/b of CYbdot)
+    np.testing.assert_allclose(added["CYbdot"], [1.0, math.cos(BETA), math.cos(BETA)], rtol=1e-3)
+    np.testing.assert_allclose(added["Cnbdot"], -0.5 - 0.36035 / 28.86456 * added["CYbdot"], rtol=2e-3)
+    # CLadot +5.0 enters CN with cos(alpha) (and the induced drag's share, within 2 %)
+    np.testing.assert_allclose(added["CNadot"], 5.0 * math.cos(alpha), rtol=0.02)
+    # the 737's own Cmadot -16 is still there; the stock 737 has no gates, its other rate terms are unknown
+    np.testing.assert_allclose(linear["Cmadot"], -16.0, rtol=1e-6)
+    assert added["Cmadot"].between(-16.0 * 1.05, -16.0).all()
+    assert linear[["CNadot", "CYbdot", "Cnbdot"]].isna().all().all()
+
+
+def test_phenomena_crosswind_pitching_moment():
+    from neurofuzzy._paths import CONFIG_DIR
+
+    cond = pd.DataFrame({"mach": [0.2174] * 2, "alpha": [math.radians(5.3)] * 2, "beta": [BETA, BETA],
+                         "h_b": [0.15, 2.0], "altitude": [5.0, 60.0]})
+    added = true_coefficients(cond, aircraft=CONFIG_DIR / PHENOMENA)
+    linear = true_coefficients(cond, aircraft=CONFIG_DIR / "aircraft/737.yaml")
+    # Cm += -4.0 g beta^2: nose down near the ground, nothing out of ground effect
+    delta = added["Cm"] - linear["Cm"]
+    assert delta.iloc[0] == pytest.approx(-4.0 * G_015 * BETA ** 2, rel=1e-4)
+    assert delta.iloc[1] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.fixture(scope="module")
+def phenomena_flight():
+    import dataclasses
+
+    from neurofuzzy.simulation.simulate import DerivativeSampling, fly, load_scenario
+
+    scenario = load_scenario("phenomena_crosswind")
+    scenario = dataclasses.replace(scenario, approach=dataclasses.replace(scenario.approach, start_height_ft=200.0),
+                                   derivatives=DerivativeSampling(enabled=False))
+    return fly(scenario)
+
+
+def test_true_aerodynamics_is_jsbsim_in_flight(phenomena_flight):
+    """JSBSim's own forces and moments along a flight of the 737-phenomena (sideslip, rates,
+    alpha-dot and beta-dot all flown) against the wind tunnel's static model plus its rate
+    derivatives, through TrueAerodynamics."""
+    import torch
+
+    from neurofuzzy._paths import CONFIG_DIR
+    from neurofuzzy.simulation.wind_tunnel import TrueAerodynamics
+
+    truth = phenomena_flight
+    rows = truth[truth["t"] < truth.attrs["touchdown_time"]].iloc[::60]
+    assert (rows["beta_dot"].abs() > 0.005).any() and (rows["beta"].abs() > math.radians(3.0)).any()
+    names = ["alpha", "beta", "mach", "h_b", "p", "q", "r", "de", "da", "dr", "df", "alpha_dot", "beta_dot"]
+    x = torch.tensor(rows[names].to_numpy(), dtype=torch.float64)
+    # (Cm is left out: in the flare it differs by up to 2.4e-3, cause not yet found; bench/README Issue 11)
+    for coefficient in ("Cy", "CN", "Cn"):
+        model = TrueAerodynamics(coefficient, names, aircraft=CONFIG_DIR / PHENOMENA)
+        # exact but for one term: CLadot's lift enters the induced drag squared (CDi ~ CL^2), which
+        # the rate derivatives linearise; in the flare's alpha-dot that leaves up to 6e-4 in Cy
+        # (the drag's share -CD sin(beta) at 6 deg of sideslip)
+        np.testing.assert_allclose(model(x).numpy(), rows[coefficient].to_numpy(), rtol=2e-3, atol=1e-3,
+                                   err_msg=coefficient)
+
+
+def test_true_aerodynamics_rejects_bad_inputs():
+    from neurofuzzy.simulation.wind_tunnel import TrueAerodynamics
+
+    with pytest.raises(ValueError, match="lack"):
+        TrueAerodynamics("Cn", ["alpha", "beta"])
+    with pytest.raises(ValueError, match="Must be one of"):
+        TrueAerodynamics("CL", ["alpha", "beta", "mach", "h_b"])

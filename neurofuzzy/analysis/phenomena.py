@@ -1,0 +1,256 @@
+"""The paper's section-VI findings as phenomena detected from a flight's models (section VI; Figs. 7-11).
+
+Each phenomenon is a quantity computed from the coefficient models along the flight path, so
+that the same function run on the identified models and on the true aerodynamics (the
+simulator's ``TrueAerodynamics``) gives the estimate and the truth of the same thing. Rows: the
+path's airborne rows (the models' training rows); *crosswind rows* are those with ``|beta| >=
+beta_large_deg``; *in ground effect* ``h_b <= h_b_ground``; *out of it* ``h_b >= h_b_free``.
+Derivatives are the central differences of :mod:`.derivatives` (1 deg), about each row.
+
+Static phenomena, a per-row effect ``e`` averaged over the rows where it applies:
+
+- ``Cnb_sideslip``, directional stability falling with ``|beta|`` (crosswind rows out of ground
+  effect): ``e = Cnb(row) - Cnb(row, beta = 0)``; expected negative;
+- ``Cnb_ground``, directional stability falling near the ground in crosswind (crosswind rows in
+  ground effect): ``e = Cnb(row) - Cnb(row, h_b = h_b_free)``; expected negative;
+- ``Cndr_ground``, rudder effectiveness lost near the ground at large ``|beta|`` (the same rows):
+  ``e = Cndr(row) - Cndr(row, h_b = h_b_free)``; expected positive (Cndr < 0 shrinking);
+- ``Cm_crosswind_ground``, the crosswind-induced pitching moment in ground effect (the same
+  rows): ``e = [Cm(row) - Cm(row, beta = 0)] - [Cm(row, h_b = h_b_free) - Cm(row, beta = 0,
+  h_b = h_b_free)]``; expected negative (nose down);
+- ``Cnr_unstable``, yaw damping turning unstable: ``e = Cnr(row)`` on all rows; its rows are
+  those where ``Cnr > 0`` (and the band's lower bound too, for an ensemble); expected positive.
+
+Unsteady phenomena, from hysteresis loops imposed on the model about the crosswind rows' mean
+condition (all rows where there are too few): a harmonic motion of one angle and its rate,
+``x = x_0 + A sin(w t)``, ``x_dot = A w cos(w t)`` (body rates zero), with ``k = w l / (2 V)``.
+The response ``C = C_0 + a sin + c cos`` gives the rate derivative ``C_xdot = c / (A k)`` (per
+``x_dot l/2V``) and the loop's direction: clockwise (signed area ``-pi A c < 0``) for
+``C_xdot > 0``, counterclockwise for ``C_xdot < 0`` (:mod:`.hysteresis`, the paper's sign rule):
+
+- ``Cn_beta_loop`` (Cnbdot; the paper: counterclockwise, unstable damping), ``Cy_beta_loop``
+  (CYbdot), sideslip loops about the crosswind rows' mean sideslip, ``l = b``;
+- ``CN_alpha_loop`` (CNadot), an angle-of-attack loop, ``l = cbar``.
+
+A phenomenon is *found* when its estimate has the expected sign, is at least ``min_effect`` in
+size, holds on at least ``min_rows`` rows (static ones), and, for an ensemble, its band (over the
+members, widened to hold the central model's value) excludes zero. For a model without members the band is NaN and only the size counts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from neurofuzzy._tables import require_columns
+from neurofuzzy.analysis.derivatives import AeroModel, central_difference, evaluate, reference_lengths
+from neurofuzzy.analysis.ensemble import BandConfig, ModelEnsemble
+from neurofuzzy.analysis.oscillation import harmonic_response
+from neurofuzzy.flight.units import RAD_PER_DEG
+
+__all__ = ["PhenomenaConfig", "PHENOMENA", "PHENOMENA_COLUMNS", "Phenomena", "detect_phenomena"]
+
+#: name -> (coefficient, expected sign, what it is)
+PHENOMENA: dict[str, tuple[str, int, str]] = {
+    "Cnb_sideslip": ("Cn", -1, "directional stability falling with |beta|"),
+    "Cnb_ground": ("Cn", -1, "directional stability falling near the ground in crosswind"),
+    "Cndr_ground": ("Cn", +1, "rudder effectiveness lost near the ground at large |beta|"),
+    "Cm_crosswind_ground": ("Cm", -1, "crosswind-induced nose-down Cm in ground effect"),
+    "Cnr_unstable": ("Cn", +1, "yaw damping turning unstable (Cnr > 0)"),
+    "Cn_beta_loop": ("Cn", -1, "Cn-beta hysteresis loop (Cnbdot; counterclockwise if negative)"),
+    "Cy_beta_loop": ("Cy", +1, "Cy-beta hysteresis loop (CYbdot; clockwise if positive)"),
+    "CN_alpha_loop": ("CN", +1, "CN-alpha hysteresis loop (CNadot; clockwise if positive)"),
+}
+#: Columns of :attr:`Phenomena.table`, in order.
+PHENOMENA_COLUMNS = ("phenomenon", "coefficient", "expected_sign", "estimate", "lower", "upper", "rows",
+                     "t_first", "t_last", "direction", "found", "description")
+
+_LOOPS = {"Cn_beta_loop": ("beta", "beta_dot", "b"), "Cy_beta_loop": ("beta", "beta_dot", "b"),
+          "CN_alpha_loop": ("alpha", "alpha_dot", "cbar")}
+
+
+def _default_min_effect() -> dict[str, float]:
+    # about 10 % of the linear 737's derivative for the stiffness changes; loops per unit rate
+    return {"Cnb_sideslip": 0.025, "Cnb_ground": 0.025, "Cndr_ground": 0.02, "Cm_crosswind_ground": 0.005,
+            "Cnr_unstable": 0.02, "Cn_beta_loop": 0.1, "Cy_beta_loop": 0.2, "CN_alpha_loop": 1.0}
+
+
+@dataclass(frozen=True)
+class PhenomenaConfig:
+    """Where each phenomenon is looked for and how large it must be to be called found.
+
+    ``beta_large_deg``: |beta| of the crosswind rows; ``h_b_ground``/``h_b_free``: in and out of
+    ground effect; ``min_rows``: rows a static phenomenon needs; ``min_effect``: name -> smallest
+    |estimate| called found (per rad, or per unit non-dimensional rate); ``loop_amplitude_deg``,
+    ``loop_k``, ``n_points``: the hysteresis motions; ``band``: the ensemble band (default 5-95 %).
+    """
+
+    beta_large_deg: float = 3.0
+    h_b_ground: float = 0.3
+    h_b_free: float = 0.7
+    min_rows: int = 4
+    min_effect: Mapping[str, float] = field(default_factory=_default_min_effect)
+    loop_amplitude_deg: float = 2.0
+    loop_k: float = 0.1
+    n_points: int = 32
+    band: BandConfig | None = None
+
+    def __post_init__(self) -> None:
+        if not 0 < self.h_b_ground < self.h_b_free:
+            raise ValueError(f"PhenomenaConfig: need 0 < h_b_ground < h_b_free, got {self.h_b_ground!r}, "
+                             f"{self.h_b_free!r}")
+        if not self.beta_large_deg > 0 or not self.loop_amplitude_deg > 0 or not self.loop_k > 0:
+            raise ValueError("PhenomenaConfig: beta_large_deg, loop_amplitude_deg and loop_k must be positive")
+        unknown = sorted(set(self.min_effect) - set(PHENOMENA))
+        if unknown:
+            raise ValueError(f"PhenomenaConfig: min_effect names {unknown} are not phenomena {sorted(PHENOMENA)}")
+
+
+@dataclass
+class Phenomena:
+    """What :func:`detect_phenomena` found: ``table`` (one row per phenomenon,
+    :data:`PHENOMENA_COLUMNS`) and ``histories`` (name -> DataFrame ``t``, ``effect``, ``lower``,
+    ``upper`` over the rows where a static phenomenon applies)."""
+
+    table: pd.DataFrame
+    histories: dict[str, pd.DataFrame]
+
+
+def _members(model: AeroModel | ModelEnsemble) -> tuple[AeroModel, list[AeroModel]]:
+    if isinstance(model, ModelEnsemble):
+        return model.central, list(model.members)
+    return model, []
+
+
+def _derivative(model: AeroModel, rows: pd.DataFrame, name: str, b: float) -> np.ndarray:
+    """Cnb, Cndr (per rad) or Cnr (per r b/2V) of one model at each row, ``(n,)``."""
+    inp = {"Cnb": "beta", "Cndr": "dr", "Cnr": "r"}[name]
+    slope = central_difference(model, rows, inp)
+    # dC/d(r b/2V) = dC/dr 2V / b
+    return slope * 2.0 * rows["V"].to_numpy() / b if inp == "r" else slope
+
+
+def _static_effect(name: str, model: AeroModel, rows: pd.DataFrame, free: float, b: float) -> np.ndarray:
+    """The per-row effect ``e`` of static phenomenon ``name`` (module docstring), ``(n,)``."""
+    if name == "Cnr_unstable":
+        return _derivative(model, rows, "Cnr", b)
+    level = rows.assign(h_b=free)
+    if name == "Cnb_sideslip":
+        return _derivative(model, rows, "Cnb", b) - _derivative(model, rows.assign(beta=0.0), "Cnb", b)
+    if name == "Cnb_ground":
+        return _derivative(model, rows, "Cnb", b) - _derivative(model, level, "Cnb", b)
+    if name == "Cndr_ground":
+        return _derivative(model, rows, "Cndr", b) - _derivative(model, level, "Cndr", b)
+    # Cm_crosswind_ground: the sideslip increment in ground effect less the one out of it
+    return ((evaluate(model, rows) - evaluate(model, rows.assign(beta=0.0)))
+            - (evaluate(model, level) - evaluate(model, level.assign(beta=0.0))))
+
+
+def _rows_for(name: str, path: pd.DataFrame, config: PhenomenaConfig) -> pd.DataFrame:
+    crosswind = np.abs(path["beta"].to_numpy()) >= config.beta_large_deg * RAD_PER_DEG
+    h_b = path["h_b"].to_numpy()
+    if name == "Cnr_unstable":
+        return path
+    if name == "Cnb_sideslip":
+        return path[crosswind & (h_b >= config.h_b_free)]
+    return path[crosswind & (h_b <= config.h_b_ground)]
+
+
+def _loop_damping(model: AeroModel, base: pd.DataFrame, name: str, config: PhenomenaConfig,
+                  lengths) -> float:
+    """``C_xdot = c / (A k)`` of the loop of phenomenon ``name`` about ``base`` (one row)."""
+    angle, rate, length_name = _LOOPS[name]
+    length = getattr(lengths, length_name)
+    amplitude = config.loop_amplitude_deg * RAD_PER_DEG
+    # k = w l / (2 V)
+    omega = 2.0 * config.loop_k * float(base["V"].iloc[0]) / length
+    motion = {angle: (amplitude, 0.0), rate: (0.0, amplitude * omega)}
+    condition = base.assign(**{rate: 0.0, "p": 0.0, "q": 0.0, "r": 0.0}, **({"k2": config.loop_k} if angle == "beta" else {}))
+    response = harmonic_response(model, condition, motion, n_points=config.n_points)
+    return float(response.out_of_phase[0]) / (amplitude * config.loop_k)
+
+
+def detect_phenomena(
+    models: Mapping[str, AeroModel | ModelEnsemble],
+    path: pd.DataFrame,
+    *,
+    aircraft: object | None = None,
+    b: float | None = None,
+    cbar: float | None = None,
+    config: PhenomenaConfig | None = None,
+) -> Phenomena:
+    """Look for each phenomenon of :data:`PHENOMENA` in the models of one flight.
+
+    Args:
+        models: coefficient (``"Cn"``, ``"Cy"``, ``"Cm"``, ``"CN"``) -> model or ensemble; a
+            phenomenon whose coefficient has no model is left out.
+        path: the flight's airborne rows (processed-table columns: the models' inputs, ``V``,
+            ``beta``, ``h_b`` and ``t``).
+        aircraft: anything with ``b`` and ``cbar`` [m], or ``b=`` and ``cbar=``.
+        config: where and how large (default :class:`PhenomenaConfig`).
+
+    Returns:
+        :class:`Phenomena`. Raises ``ValueError`` when ``path`` lacks ``t``, ``V``, ``beta`` or
+        ``h_b`` or has no rows.
+    """
+    config = config or PhenomenaConfig()
+    lengths = reference_lengths(aircraft, b=b, cbar=cbar)
+    require_columns(path, ("t", "V", "beta", "h_b"), "detect_phenomena: the path")
+    if path.empty:
+        raise ValueError("detect_phenomena: the path has no rows")
+    band = config.band or BandConfig()
+    crosswind = path[np.abs(path["beta"].to_numpy()) >= config.beta_large_deg * RAD_PER_DEG]
+    loop_rows = crosswind if len(crosswind) >= config.min_rows else path
+    base = loop_rows.select_dtypes("number").mean().to_frame().T  # (1, columns)
+    records, histories = [], {}
+    for name, (coefficient, sign, description) in PHENOMENA.items():
+        if coefficient not in models:
+            continue
+        central, members = _members(models[coefficient])
+        minimum = config.min_effect.get(name, 0.0)
+        record = {"phenomenon": name, "coefficient": coefficient, "expected_sign": sign, "description": description,
+                  "rows": 0, "t_first": math.nan, "t_last": math.nan, "direction": ""}
+        if name in _LOOPS:
+            estimate = _loop_damping(central, base, name, config, lengths)
+            samples = np.array([_loop_damping(m, base, name, config, lengths) for m in members])  # (M,)
+            lower, upper = (band.interval(samples[:, None], np.array([estimate])) if len(samples)
+                            else (np.full(1, np.nan),) * 2)
+            record.update(estimate=estimate, lower=float(lower[0]), upper=float(upper[0]), rows=len(loop_rows),
+                          direction="none" if estimate == 0 else ("clockwise" if estimate > 0 else "counterclockwise"))
+            excludes_zero = not len(samples) or float(lower[0]) * float(upper[0]) > 0
+            record["found"] = bool(np.sign(estimate) == sign and abs(estimate) >= minimum and excludes_zero)
+            records.append(record)
+            continue
+        rows = _rows_for(name, path, config)
+        if rows.empty:
+            records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan, "found": False})
+            continue
+        effect = _static_effect(name, central, rows, config.h_b_free, lengths.b)  # (n,)
+        samples = (np.stack([_static_effect(name, m, rows, config.h_b_free, lengths.b) for m in members])
+                   if members else np.empty((0, len(rows))))  # (M, n)
+        row_lower, row_upper = band.interval(samples, effect) if members else (np.full(len(rows), np.nan),) * 2
+        history = pd.DataFrame({"t": rows["t"].to_numpy(), "effect": effect, "lower": row_lower, "upper": row_upper})
+        histories[name] = history
+        if name == "Cnr_unstable":
+            # its rows are where the damping is unstable (lower bound above zero for an ensemble)
+            unstable = (effect > 0) & (~np.isfinite(row_lower) | (row_lower > 0))
+            effect, samples, rows = effect[unstable], samples[:, unstable], rows[unstable]
+            if not unstable.any():
+                records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan, "found": False})
+                continue
+        estimate = float(effect.mean())
+        if len(samples):
+            lower, upper = (float(v[0]) for v in band.interval(samples.mean(axis=1)[:, None], np.array([estimate])))
+        else:
+            lower = upper = math.nan
+        excludes_zero = not len(samples) or lower * upper > 0
+        record.update(estimate=estimate, lower=lower, upper=upper, rows=len(rows),
+                      t_first=float(rows["t"].min()), t_last=float(rows["t"].max()),
+                      found=bool(np.sign(estimate) == sign and abs(estimate) >= minimum and excludes_zero
+                                 and len(rows) >= config.min_rows))
+        records.append(record)
+    return Phenomena(pd.DataFrame.from_records(records, columns=PHENOMENA_COLUMNS), histories)

@@ -1,0 +1,148 @@
+"""Phenomena detector (neurofuzzy.analysis.phenomena) on analytic models with planted effects of
+known size, and on flat (linear) ones where it must find nothing. The 737-phenomena's terms in
+JSBSim against the wind tunnel are tested in tests/test_wind_tunnel.py."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from neurofuzzy.analysis.ensemble import ModelEnsemble
+from neurofuzzy.analysis.phenomena import PHENOMENA, PhenomenaConfig, detect_phenomena
+
+B, CBAR, V = 28.86, 3.75, 75.0
+H_FREE = PhenomenaConfig().h_b_free
+INPUTS = ["alpha", "beta", "r", "dr", "h_b", "alpha_dot", "beta_dot"]
+
+
+def _ground(h_b):
+    """G(h_b) = (h_free - h_b)/h_free below h_free, else 0: 1 on the ground."""
+    return torch.clamp((H_FREE - h_b) / H_FREE, min=0.0)
+
+
+class Planted:
+    """An analytic coefficient model (the AeroModel interface) with the phenomena planted at
+    ``scale`` (0: the linear aircraft)."""
+
+    def __init__(self, coefficient: str, scale: float = 1.0):
+        self.coefficient, self.scale = coefficient, scale
+        self.input_names = INPUTS
+        self.envelope = {}
+
+    def __call__(self, x):
+        a, beta, r, dr, h_b, adot, bdot = x.unbind(1)
+        s, g = self.scale, _ground(h_b)
+        if self.coefficient == "Cn":
+            # Cnb = 0.275 + 3 k beta^2 + m G: a cubic's central difference is exact up to k delta^2,
+            # which cancels in the differences the detector takes
+            cnb_beta = 0.275 * beta - 2.0 * s * beta ** 3 - 0.1 * s * g * beta
+            cndr = (-0.2 + 0.1 * s * g) * dr
+            cnr = (-0.35 + 0.6 * s * g) * r * B / (2 * V)
+            return cnb_beta + cndr + cnr - 0.5 * s * bdot * B / (2 * V)
+        if self.coefficient == "Cy":
+            return -1.2 * beta + 1.0 * s * bdot * B / (2 * V)
+        if self.coefficient == "CN":
+            return 0.2 + 4.5 * a + 5.0 * s * adot * CBAR / (2 * V)
+        return -1.5 * a - 4.0 * s * g * beta ** 2  # Cm
+
+
+@pytest.fixture(scope="module")
+def path():
+    """60 s at 4 Hz: beta 0 for 30 s, then -6 deg; h_b from 2.0 down to 0.05; rudder into the
+    sideslip, small yaw rate and rates of alpha and beta."""
+    t = np.arange(0.0, 60.0, 0.25)
+    rng = np.random.default_rng(0)
+    beta = np.where(t < 30.0, 0.0, math.radians(-6.0)) + math.radians(0.2) * np.sin(t)
+    return pd.DataFrame({
+        "t": t, "V": V, "alpha": math.radians(5.0), "beta": beta, "h_b": np.linspace(2.0, 0.05, len(t)),
+        "r": 0.01 * rng.standard_normal(len(t)), "dr": np.where(t < 30.0, 0.0, -0.15),
+        "alpha_dot": 0.02 * rng.standard_normal(len(t)), "beta_dot": 0.02 * rng.standard_normal(len(t)),
+    })
+
+
+def _ensemble(coefficient, scale, spread=0.05):
+    members = [Planted(coefficient, scale * (1.0 + spread * k)) for k in (-1.0, -0.5, 0.5, 1.0)]
+    return ModelEnsemble(members, central=Planted(coefficient, scale))
+
+
+def _models(scale):
+    return {c: _ensemble(c, scale) for c in ("Cn", "Cy", "CN", "Cm")}
+
+
+def _expected(path):
+    """The planted sizes, by the module docstring's definitions."""
+    config = PhenomenaConfig()
+    cross = np.abs(path["beta"]) >= math.radians(config.beta_large_deg)
+    free, ground = path[cross & (path["h_b"] >= config.h_b_free)], path[cross & (path["h_b"] <= config.h_b_ground)]
+    g = (H_FREE - ground["h_b"]) / H_FREE
+    unstable = path[(-0.35 + 0.6 * np.clip((H_FREE - path["h_b"]) / H_FREE, 0, None)) > 0]
+    return {
+        "Cnb_sideslip": float((-6.0 * free["beta"] ** 2).mean()),
+        "Cnb_ground": float((-0.1 * g).mean()),
+        "Cndr_ground": float((0.1 * g).mean()),
+        "Cm_crosswind_ground": float((-4.0 * g * ground["beta"] ** 2).mean()),
+        "Cnr_unstable": float((-0.35 + 0.6 * (H_FREE - unstable["h_b"]) / H_FREE).mean()),
+        "Cn_beta_loop": -0.5, "Cy_beta_loop": 1.0, "CN_alpha_loop": 5.0,
+    }, unstable["t"]
+
+
+def test_finds_every_planted_phenomenon_with_its_size_and_place(path):
+    result = detect_phenomena(_models(1.0), path, b=B, cbar=CBAR)
+    table = result.table.set_index("phenomenon")
+    expected, unstable_t = _expected(path)
+    assert list(table.index) == list(PHENOMENA)
+    # the unstable band is where it was planted (h_b below 0.29: the last seconds); its edge moves
+    # by the rows where the band's lower bound (members 5 % less unstable) is still below zero
+    assert table.loc["Cnr_unstable", "t_first"] == pytest.approx(unstable_t.min(), abs=1.0)
+    assert table.loc["Cnr_unstable", "t_last"] == pytest.approx(unstable_t.max(), abs=0.01)
+    band = path[path["t"].between(table.loc["Cnr_unstable", "t_first"], table.loc["Cnr_unstable", "t_last"])]
+    expected["Cnr_unstable"] = float((-0.35 + 0.6 * (H_FREE - band["h_b"]) / H_FREE).mean())
+    for name, value in expected.items():
+        row = table.loc[name]
+        assert row["found"], name
+        assert row["estimate"] == pytest.approx(value, rel=0.02), name
+        assert row["lower"] <= row["estimate"] <= row["upper"], name
+    # the paper's loop directions: Cn counterclockwise (negative Cnbdot), Cy and CN clockwise
+    assert table.loc["Cn_beta_loop", "direction"] == "counterclockwise"
+    assert table.loc["Cy_beta_loop", "direction"] == table.loc["CN_alpha_loop", "direction"] == "clockwise"
+    assert set(result.histories) == {"Cnb_sideslip", "Cnb_ground", "Cndr_ground", "Cm_crosswind_ground",
+                                     "Cnr_unstable"}
+
+
+def test_finds_nothing_on_the_linear_aircraft(path):
+    table = detect_phenomena(_models(0.0), path, b=B, cbar=CBAR).table.set_index("phenomenon")
+    assert not table["found"].any()
+    static = ["Cnb_sideslip", "Cnb_ground", "Cndr_ground", "Cm_crosswind_ground", "Cn_beta_loop",
+              "Cy_beta_loop", "CN_alpha_loop"]
+    np.testing.assert_allclose(table.loc[static, "estimate"].to_numpy(dtype=float), 0.0, atol=1e-9)
+    # no row with unstable yaw damping
+    assert table.loc["Cnr_unstable", "rows"] == 0
+
+
+def test_a_band_that_spans_zero_is_not_found(path):
+    # members scattered about zero around a central model with the effect
+    models = _models(1.0)
+    models["Cn"] = ModelEnsemble([Planted("Cn", s) for s in (-1.0, -0.5, 0.5, 1.0)], central=Planted("Cn", 1.0))
+    table = detect_phenomena(models, path, b=B, cbar=CBAR).table.set_index("phenomenon")
+    assert not table.loc["Cnb_ground", "found"] and not table.loc["Cn_beta_loop", "found"]
+    assert table.loc["Cy_beta_loop", "found"]
+
+
+def test_single_models_and_missing_coefficients(path):
+    models = {"Cy": Planted("Cy")}
+    table = detect_phenomena(models, path, b=B, cbar=CBAR).table
+    assert list(table["phenomenon"]) == ["Cy_beta_loop"]
+    assert table["found"].iloc[0] and math.isnan(table["lower"].iloc[0])
+
+
+def test_bad_input_raises(path):
+    with pytest.raises(ValueError, match="h_b"):
+        detect_phenomena(_models(1.0), path.drop(columns="h_b"), b=B, cbar=CBAR)
+    with pytest.raises(ValueError, match="no rows"):
+        detect_phenomena(_models(1.0), path.iloc[:0], b=B, cbar=CBAR)
+    with pytest.raises(ValueError, match="h_b_ground < h_b_free"):
+        PhenomenaConfig(h_b_ground=0.8)
+    with pytest.raises(ValueError, match="not phenomena"):
+        PhenomenaConfig(min_effect={"Cxyz": 1.0})
