@@ -574,13 +574,13 @@ def test_integrated_trajectory_matches_gps(turning, turning_record):
     from neurofuzzy.flight.trajectory import trajectory_vs_gps
 
     record = _with_gps(turning_record, turning)
-    state = reconstruct(record)
+    state = reconstruct(record, gps_position=False)
     table, rms = trajectory_vs_gps(state, record)
     assert rms == pytest.approx(state.attrs["trajectory_rms"])
     assert rms < 10.0  # m over 2 min of dead reckoning from the corrected data
     assert len(table) == len(record["lat"].t)  # every fix lies inside the state's span
     assert "x_N" not in state.attrs["updates"]  # GPS compared, not fed
-    fed = reconstruct(record, gps_position=True)
+    fed = reconstruct(record)  # fed by default
     assert fed.attrs["updates"]["x_N"] == len(record["lat"].t)
     assert fed.attrs["trajectory_rms"] < rms
     # with the threshold in the meta, x_N, y_E are from the threshold, as in the truth table

@@ -23,7 +23,14 @@ CYb value).
 
 Alpha-vane bias against vertical wind: both shift the measured angle of attack by about the same
 amount (delta alpha ~ delta W_D / V) and separate only through changes of airspeed and pitch
-attitude. ``state.attrs["observability"]["b_alpha_W_D_correlation"]`` (``analyse``'s
+attitude. What separates them is the ground (``ground_vertical_wind``, on by default): on the
+runway the air next to it has no mean vertical motion, so each a_N sample with weight on wheels
+is a pseudo-measurement W_D = 0 (1-sigma 1 m/s: the turbulence there); the rollout's vane then
+reads the bias (alpha is the attitude on the runway) and the smoother carries it back over the
+flight. On the tuning flights of bench/natural_accuracy.py (10 s of rollout) it took the vane-bias
+error from 0.51 / 1.18 deg (median / 90th percentile) to 0.20 / 0.60 deg and W_z from 1.50 / 3.03
+to 0.91 / 1.91 kt RMS; in severe turbulence with a bounced touchdown (2.3 s on the ground) the
+ground's own vertical gusts leave it 1.2 deg off. ``state.attrs["observability"]["b_alpha_W_D_correlation"]`` (``analyse``'s
 diagnostics.json: compat.observability) is their smoothed correlation (near +-1: not separated; b_alpha stays near its prior and W_z carries the
 difference). It is 0.96 on the synthetic approaches and on the A330 climb: there the data do not
 support a vane-bias estimate better than about 1 deg, and W_z is uncertain by that much times V.
@@ -102,7 +109,7 @@ MANDATORY = ("a_x", "a_y", "a_N", "theta", "phi", "psi", "V_G", "drift", "hdot",
 _MEASUREMENT_STD = {
     "theta": 0.2 * RAD_PER_DEG, "phi": 0.2 * RAD_PER_DEG, "psi": 0.3 * RAD_PER_DEG, "V_G": 0.5, "drift": 0.3 * RAD_PER_DEG,
     "hdot": 0.3, "alpha": 0.3 * RAD_PER_DEG, "V_a": 0.5, "h_radio": 1.0, "V_N": 0.3, "V_E": 0.3,
-    "x_N": 5.0, "y_E": 5.0, "a_y": 0.05, "a_N": 0.1, "W_N": 1.0, "W_E": 1.0,
+    "x_N": 5.0, "y_E": 5.0, "a_y": 0.05, "a_N": 0.1, "W_N": 1.0, "W_E": 1.0, "W_D": 1.0,
     "moment_l": 0.005, "moment_m": 0.005, "moment_n": 0.005,
 }
 
@@ -166,7 +173,14 @@ class CompatOptions:
         std0_moment, std0_moment_damping: prior 1-sigma (mean 0) of the moment-relation
             parameters, and of the rate derivatives l_p, l_r / m_q / n_p, n_r (roll, pitch, yaw).
         q_moment, q_moment_bias: random walks of those parameters and of l_0, m_0, n_0 [1/sqrt(s)].
-        gps_position: feed lat/lon as position measurements (default: GPS only compared).
+        ground_vertical_wind: on the ground (weight on wheels, else radio height) the vertical
+            wind is a pseudo-measurement ``W_D = 0`` at the a_N samples, 1-sigma
+            ``measurement_std["W_D"]`` (1 m/s: the turbulence next to the runway, white at 8 Hz);
+            module docstring, "Alpha-vane bias against vertical wind".
+        gps_position: feed lat/lon as position measurements (default, where the record has
+            them): the ground track they give against heading + drift fixes the heading bias
+            (0.53 / 1.13 deg median / 90th percentile error without them, 0.016 / 0.035 deg with
+            them on the tuning flights of bench/natural_accuracy.py); ``False``: GPS only compared.
         recorded_wind: feed the recorder's wind channels as measurements (default off).
         runway_heading: runway axes for W_x, W_y [rad]; default ``record.meta["runway_heading"]``.
         gravity: [m/s^2]; default the WGS-84 normal gravity at the mean GPS latitude and the
@@ -217,7 +231,8 @@ class CompatOptions:
     std0_moment_damping: tuple[float, float, float] = (1.0, 30.0, 1.0)
     q_moment: float = 1e-3
     q_moment_bias: float = 1e-3
-    gps_position: bool = False
+    ground_vertical_wind: bool = True
+    gps_position: bool = True
     recorded_wind: bool = False
     runway_heading: float | None = None
     gravity: float | None = None
@@ -458,6 +473,11 @@ def _measurement_channels(record, opts: CompatOptions, aircraft: Aircraft, side_
     if opts.gps_position and "lat" in record and "lon" in record:
         t, x_n, y_e = gps_positions(record, _gps_reference(record))
         chans["x_N"], chans["y_E"] = (t, x_n), (t, y_e)
+    if opts.ground_vertical_wind:
+        t, _ = _samples(record, "a_N")
+        t = t[_on_ground(record, t, aircraft)]
+        if len(t):
+            chans["W_D"] = (t, np.zeros(len(t)))
     if opts.recorded_wind and "wind_speed" in record and "wind_from" in record:
         t, speed = _samples(record, "wind_speed")
         tf, frm = _samples(record, "wind_from")

@@ -79,7 +79,7 @@ MOMENT_RATE = {"moment_l": PD, "moment_m": QD, "moment_n": RD}
 # Measurement models by channel name; the angle channels have wrapped innovations.
 MEASUREMENTS = (
     "theta", "phi", "psi", "V_G", "drift", "hdot", "alpha", "V_a", "h_radio",
-    "V_N", "V_E", "x_N", "y_E", "a_y", "a_N", "W_N", "W_E", "moment_l", "moment_m", "moment_n",
+    "V_N", "V_E", "x_N", "y_E", "a_y", "a_N", "W_N", "W_E", "W_D", "moment_l", "moment_m", "moment_n",
 )
 ANGLE_MEASUREMENTS = frozenset({"psi", "drift"})
 
@@ -328,8 +328,8 @@ def measurement(channel: str, x: np.ndarray, aux: tuple[float, ...] = (0.0, 0.0)
     """
     n = x.shape[0]
     h = np.zeros(n)
-    if channel in ("theta", "phi", "x_N", "y_E", "W_N", "W_E"):
-        i = {"theta": THE, "phi": PHI, "x_N": XN, "y_E": YE, "W_N": WN, "W_E": WE}[channel]
+    if channel in ("theta", "phi", "x_N", "y_E", "W_N", "W_E", "W_D"):
+        i = {"theta": THE, "phi": PHI, "x_N": XN, "y_E": YE, "W_N": WN, "W_E": WE, "W_D": WD}[channel]
         h[i] = 1.0
         return x[i], h
     if channel == "h_radio":

@@ -23,7 +23,9 @@ every seed a scenario file or option was chosen on), independently of the other 
 - **recorder errors** on every channel that has them in service: biases of a_x +-0.005 g, a_y
   +-0.006 g, a_N +-0.010 g, the alpha vane +-1 deg and the heading +-1.5 deg, time skews of
   +-0.05 s on the accelerometers, attitudes, heading, vane, airspeed and surfaces, with the LSBs
-  and noise of :mod:`neurofuzzy.simulation.recorder` (the A330 DAR frame: 0.35-deg attitudes).
+  and noise of :mod:`neurofuzzy.simulation.recorder` (the A330 DAR frame: 0.35-deg attitudes);
+- the record runs 10 s past the first main-gear touchdown, as the built-in scenarios do (a real
+  record holds the whole rollout).
 
 :func:`natural_flight` returns one member with its ``story`` (plain numbers: what was drawn);
 ``load_scenario("natural:17")`` is member 17. :class:`FamilyOptions` narrows what is drawn (the
@@ -98,7 +100,7 @@ class FamilyOptions:
     turbulence: tuple[str, ...] = tuple(TURBULENCE)
     start_height_ft: tuple[float, float] = (800.0, 1500.0)
     microburst_outflow_kt: tuple[float, float] = (12.0, 24.0)
-    rollout_s: float = 5.0
+    rollout_s: float = 10.0
     derivative_interval_s: float = 2.0
 
     def __post_init__(self):
