@@ -78,7 +78,7 @@ def test_report_html_embeds_every_image_and_every_internal_link_resolves(tmp_pat
     assert "| 0 | 18 |" in text and "| -0 |" not in text
     assert "estimate +8 kt off the truth; after touchdown (on the ground)" in text
     assert "FFNN sign implausible" in text
-    assert "**Windshear: none.** The 1-km average F factor (F-bar, Eq. 12) peaks at 0.010" in text
+    assert "**Windshear: none.** The 1-km average F factor (F-bar, Eq. 12) peaks at 0.010 (" in text
     assert text.startswith("# Aerodynamic analysis of a Test jet landing, from its flight data")
 
 

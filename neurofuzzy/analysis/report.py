@@ -559,7 +559,9 @@ def _title(facts: Mapping[str, str], exceedances: int | None) -> str:
     phase = facts.get("phase", "flight")
     simulated = "simulated " if facts.get("scenario") else ""
     windshear = " through windshear" if exceedances else ""
-    return f"Aerodynamic analysis of a {simulated}{aircraft} {phase}{windshear}, from its flight data"
+    subject = f"{simulated}{aircraft}"
+    article = "an" if subject[:1].upper() in "AEIOU" else "a"
+    return f"Aerodynamic analysis of {article} {subject} {phase}{windshear}, from its flight data"
 
 
 def _at(t: float, touchdown: float | None) -> str:
@@ -625,7 +627,7 @@ def _windshear_finding(facts: Mapping[str, str], hazard: pd.DataFrame | None, tr
     n = 0 if found is None else len(found)
     if n == 0:
         return (f"**Windshear: none.** The 1-km average F factor (F-bar, Eq. 12) peaks at {f_max:.3f} "
-                f"{_at(t_max, touchdown)}{true}, below the {threshold:g} threshold: no exceedance.", 0)
+                f"({_at(t_max, touchdown)}){true}, below the {threshold:g} threshold: no exceedance.", 0)
     def span(start: float, end: float) -> str:
         if touchdown is None:
             return f"t = {start:.1f} to {end:.1f} s"
@@ -633,7 +635,7 @@ def _windshear_finding(facts: Mapping[str, str], hazard: pd.DataFrame | None, tr
 
     spans = "; ".join(f"{span(float(r.start), float(r.end))} (peak {float(r.peak):.3f})" for r in found.itertuples())
     return (f"**Windshear: F-bar exceeds {threshold:g}** in {n} interval(s): {spans}. The 1-km average F "
-            f"factor (Eq. 12) peaks at {f_max:.3f} {_at(t_max, touchdown)}{true}.", n)
+            f"factor (Eq. 12) peaks at {f_max:.3f} ({_at(t_max, touchdown)}){true}.", n)
 
 
 def _identified_items(table4: pd.DataFrame, identifiability: pd.DataFrame | None) -> list[str]:
