@@ -85,7 +85,7 @@ class RecordConfig:
 def _flm_template() -> ModelRunTemplate:
     return ModelRunTemplate(
         model=ModelConfig(kind="flm"),
-        structure=StructureConfig(min_gain=1e-3, max_cells=256, max_mfs=4, ridge=1e-6),
+        structure=StructureConfig(min_gain=1e-3, max_cells=256, max_mfs=4, score="val", ridge=1e-6),
         fit=FitConfig(method="lstsq", ridge=1e-6),
     )
 
