@@ -11,6 +11,7 @@ import os
 import sys
 
 from neurofuzzy.commands import COMMANDS, module_name
+from neurofuzzy.commands._console import console
 
 # torch's OpenMP workers spin while they wait: beside other CPU-bound jobs that starves them (a fit
 # 12 times slower); passive waiting costs little idle. Set before any command imports torch.
@@ -35,18 +36,5 @@ def main(argv: list[str] | None = None) -> int:
     return module.run(args)
 
 
-def _entry() -> int:
-    """``main`` as the console runs it: a missing third-party package (a Python without the
-    project's environment) is one line saying which Python and what to do, exit 2."""
-    try:
-        return main()
-    except ModuleNotFoundError as exc:
-        if (exc.name or "").split(".")[0] == "neurofuzzy":
-            raise
-        print(f"python -m neurofuzzy: the package {exc.name!r} is not installed for {sys.executable}; "
-              "run `make venv` and then `.venv/bin/python -m neurofuzzy ...`", file=sys.stderr)
-        return 2
-
-
 if __name__ == "__main__":
-    sys.exit(_entry())
+    sys.exit(console("python -m neurofuzzy", main))

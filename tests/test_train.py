@@ -201,7 +201,7 @@ def test_mackey_glass_cli_end_to_end_and_the_loaded_model_reproduces_the_test_me
     rmse = math.sqrt(float(np.mean((y_hat - chk["x_tp6"].to_numpy()) ** 2)))
     assert rmse == pytest.approx(metrics["test_rmse"], rel=1e-9)
 
-    steps = _scalars(run_dir, "structure/n_cells")
+    steps = _scalars(run_dir, "fit/structure/n_cells")
     assert steps[0] == (0, 1.0) and steps[-1][1] == metrics["n_cells"]
 
 

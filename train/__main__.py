@@ -4,7 +4,9 @@ Trains what the YAML config says and writes ``<output.runs_dir>/<name>/`` (see
 ``neurofuzzy.trainer.runner``). ``--set`` values are read as YAML scalars and checked like the file
 (``--set fit.lr=1e-3 --set model.kind=ffnn``). Relative data paths resolve against the current
 working directory. ``--resume RUN_DIR`` continues the interrupted iterative fit of that run
-from its ``checkpoint.pt``, with the run's own ``config.yaml``.
+(Ctrl-C, or ``fit.stop_after``) from its ``checkpoint.pt``, with the run's own ``config.yaml``
+(``--set`` changes it; a ``fit.stop_after`` there has done its job and is dropped). A finished run
+is not resumed: train it again with ``python -m train RUN_DIR/config.yaml`` (a new folder).
 
 Every failure a user can fix is one line on stderr naming the key, column or file (``error:
 data.inputs[1]: table.csv: missing column(s) ['c']; ...``). The config and the data are checked
@@ -20,8 +22,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from neurofuzzy.commands._console import USER_ERRORS, printed_warnings
-from neurofuzzy.trainer.runner import RunAborted, run
+from neurofuzzy.commands._console import USER_ERRORS, console, plain, printed_warnings
 
 
 def _summary(result) -> str:
@@ -51,7 +52,8 @@ def _error_line(exc: BaseException) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m train", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m train", description=plain(__doc__),
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("config", nargs="?", help="YAML run config (omit with --resume)")
     parser.add_argument(
         "--set",
@@ -61,10 +63,14 @@ def main(argv: list[str] | None = None) -> int:
         metavar="KEY.SUB=VALUE",
         help="override one config value (repeatable), e.g. --set fit.lr=0.01",
     )
-    parser.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    parser.add_argument("--resume", metavar="RUN_DIR",
+                        help="continue the interrupted run in that folder from its checkpoint.pt")
     args = parser.parse_args(argv)
     if (args.config is None) == (args.resume is None):
         parser.error("give either CONFIG or --resume RUN_DIR")
+    # imported here: a Python without torch or pandas gets one line from console(), not a traceback
+    from neurofuzzy.trainer.runner import RunAborted, run
+
     try:
         with printed_warnings():
             result = run(args.config, overrides=args.overrides, resume=args.resume, progress=True)
@@ -96,4 +102,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(console("python -m train", main))

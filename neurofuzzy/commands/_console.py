@@ -1,7 +1,10 @@
-"""Console helpers shared by the subcommands: the library warns and raises, the commands print.
+"""Console helpers shared by ``python -m neurofuzzy`` and ``python -m train``: the library warns
+and raises, the commands print.
 
 One warning format (``warning: Category: message``, each distinct one once), numbered steps with
-their wall time, and one error line with exit status 2 for every failure a user can fix.
+their wall time, one error line with exit status 2 for every failure a user can fix, and one
+line for a Python that lacks the project's packages (:func:`console`). Only the standard library
+is imported here, so that line can be printed by such a Python.
 """
 
 from __future__ import annotations
@@ -11,12 +14,25 @@ import re
 import sys
 import time
 import warnings
+from collections.abc import Callable
 
-from neurofuzzy.config import ConfigError
-
-#: The failures a command reports as one line with exit 2: bad files, configs, values, records.
-USER_ERRORS = (ConfigError, ValueError, TypeError, FileNotFoundError, KeyError, PermissionError,
+#: The failures a command reports as one line with exit 2: bad files, configs (``ConfigError``
+#: is a ``ValueError``), values, records.
+USER_ERRORS = (ValueError, TypeError, FileNotFoundError, KeyError, PermissionError,
                IsADirectoryError, NotADirectoryError, FloatingPointError)
+
+
+def console(prog: str, main: Callable[[], int]) -> int:
+    """``main()`` as the console runs it: a missing third-party package (a Python without the
+    project's environment) is one line naming the package, the Python and what to do, exit 2."""
+    try:
+        return main()
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").split(".")[0] in ("neurofuzzy", "train"):
+            raise
+        print(f"{prog}: the package {exc.name!r} is not installed for {sys.executable}; "
+              f"run `make venv` and then `.venv/bin/{prog} ...`", file=sys.stderr)
+        return 2
 
 
 def report_warnings(caught, file=None) -> None:

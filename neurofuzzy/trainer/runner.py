@@ -22,7 +22,9 @@ naming the key (``data.inputs[1]: ...``, ``data.target: ...``); then the folder 
 (``output.runs_dir: ...``). A fit that diverges (``neurofuzzy.training.FitDivergedError``) or
 leaves non-finite parameters is a ``ConfigError`` naming ``fit.lr``, and no model is saved.
 
-``run(..., resume=RUN_DIR)`` continues an interrupted iterative fit from ``checkpoint.pt``.
+``run(..., resume=RUN_DIR)`` continues an interrupted iterative fit from ``checkpoint.pt``, with
+the folder's ``config.yaml`` (less its ``fit.stop_after``, which stopped the earlier process) or
+the config given.
 Ctrl-C raises :class:`RunAborted`, which says whether the folder can be resumed.
 """
 
@@ -47,7 +49,7 @@ from neurofuzzy.dataset import ColumnError
 from neurofuzzy.export import save_model
 from neurofuzzy.structure import StructureResult, StructureSearch
 from neurofuzzy.trainer.config import ConfigError, RunConfig, config_to_dict, load_config
-from neurofuzzy.trainer.tensorboard import RunLogger, flatten_hparams, prediction_figure
+from neurofuzzy.trainer.tensorboard import RunLogger, prediction_figure, run_hparams
 from neurofuzzy.training import FitDivergedError
 
 __all__ = ["run", "RunResult", "RunInterrupted", "RunAborted", "build_dataset"]
@@ -173,7 +175,12 @@ def _resumable(run_dir: Path, config, overrides) -> tuple[RunConfig, dict]:
             f"{where}: no {CHECKPOINT} there; only an interrupted "
             "iterative fit with fit.checkpoint_every set can be resumed"
         )
-    cfg = load_config(config if config is not None else run_dir / "config.yaml", overrides)
+    if config is None:
+        # the folder's fit.stop_after stopped the process it was given to; the resume runs to
+        # the end unless --set gives one again
+        cfg = load_config(run_dir / "config.yaml", ["fit.stop_after=null", *(overrides or [])])
+    else:
+        cfg = load_config(config, overrides)
     for key in ("train", "test"):
         value = getattr(cfg.data, key)
         if isinstance(value, str) and value.startswith("<DataFrame"):
@@ -231,13 +238,14 @@ def _run_in(run_dir: Path, cfg: RunConfig, dataset, test, state, progress: bool)
         if cfg.output.figure or logger is not None:
             rows, (x_fig, y_fig) = _figure_rows(dataset, test)
             fig = prediction_figure(
-                y_fig.cpu().numpy(), _predict(model, x_fig).cpu().numpy(), target=dataset.target, rows=rows
+                y_fig.cpu().numpy(), _predict(model, x_fig).cpu().numpy(), target=dataset.target, rows=rows,
+                kind=cfg.model.kind,
             )
         if cfg.output.figure:
             fig.savefig(run_dir / "prediction.png")
         if logger is not None:
             logger.figure(fig, rows=rows)
-            logger.hparams(flatten_hparams(config_to_dict(cfg)), metrics)
+            logger.hparams(run_hparams(cfg, metrics), metrics)
     finally:
         if logger is not None:
             logger.close()
@@ -342,7 +350,9 @@ def _train(cfg: RunConfig, dataset, run_dir: Path, logger, state, progress: bool
                 n_jobs=s.n_jobs,
                 learnable_peaks=learnable,
             )
-            structure = search.run(dataset, callback=None if logger is None else logger.structure_step)
+            structure = search.run(dataset)
+            if logger is not None:
+                logger.structure_search(structure.history)
             model = structure.model
         else:
             counts = cfg.model.mf_counts
@@ -360,6 +370,8 @@ def _train(cfg: RunConfig, dataset, run_dir: Path, logger, state, progress: bool
             )
             if method == "lstsq":
                 fit = nf.fit_least_squares(model, *dataset.train_tensors(), ridge=cfg.fit.ridge)
+                if logger is not None:
+                    logger.iteration(1, fit.history[0])
     else:
         model = nf.FFNN(
             dataset.n_inputs,
