@@ -55,9 +55,14 @@ TRN, CHK = DATA / "jang-example4-data.trn", DATA / "jang-example4-data.chk"
 PEER_PYTHON = REPO / "bench" / ".venv-peers" / "bin" / "python"
 PEER_SETUP = (
     "python3 -m venv bench/.venv-peers && bench/.venv-peers/bin/pip install torch==2.13.0 && "
-    "bench/.venv-peers/bin/pip install scikit-learn anfis-toolbox==0.2.2 xanfis==1.1.0"
+    "bench/.venv-peers/bin/pip install scikit-learn anfis-toolbox==0.2.2 xanfis==1.1.0\n"
+    "(or, to share the project's CPU torch, numpy and scipy instead of downloading torch again: "
+    "python3 -m venv bench/.venv-peers && echo $PWD/.venv/lib/python3.11/site-packages > "
+    "bench/.venv-peers/lib/python3.11/site-packages/project-venv.pth && "
+    "bench/.venv-peers/bin/pip install scikit-learn anfis-toolbox==0.2.2 xanfis==1.1.0)"
 )
 LEVELS = (0.005, 0.003, 0.002, 0.0015, 0.0013)
+FFNN_VARPRO = "FFNN 16-16 tanh varpro (L-BFGS, output solved)"
 RMSE_TARGET, SECONDS_TARGET, SPEEDUP_TARGET = 0.0013, 0.5, 5.0
 # a budget whose cold fit takes longer than this is repeated warm once only
 _LONG_FIT = 5.0
@@ -198,7 +203,6 @@ def _ours(repeats: int, quick: bool) -> list[dict]:
     torch.set_num_threads(THREADS)
     import neurofuzzy as nf
     from neurofuzzy.errors import FitWarning
-    from neurofuzzy.ffnn import fit_ffnn
 
     warnings.simplefilter("ignore", FitWarning)  # unfired cells of large grids, counted elsewhere
     columns = ["x_tm18", "x_tm12", "x_tm6", "x_t", "x_tp6"]
@@ -234,14 +238,15 @@ def _ours(repeats: int, quick: bool) -> list[dict]:
                  **_timed(search, predict, repeats)})
     rows[-1]["budget"] = found["counts"]
     x_fit, y_fit = train.train_tensors()
-    for iterations in ([100, 500] if quick else [100, 150, 200, 300, 500, 1000]):
-        def fit(iterations=iterations):
-            torch.manual_seed(0)
-            model = nf.FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float64)
-            fit_ffnn(model, x_fit, y_fit, iterations=iterations)
-            return model
-        rows.append({"method": "FFNN 16-16 tanh fit_ffnn (L-BFGS)", "budget": iterations,
-                     **_timed(fit, predict, repeats)})
+    for method, label, budgets in (("varpro", FFNN_VARPRO, [100, 150, 200, 300, 500, 1000]),
+                                   ("lbfgs", "FFNN 16-16 tanh torch L-BFGS (fit.method lbfgs)", [300, 1000])):
+        for iterations in (budgets[:1] + budgets[-1:] if quick else budgets):
+            def fit(iterations=iterations, method=method):
+                torch.manual_seed(0)
+                model = nf.FFNN.from_dataset(train, hidden=(16, 16), dtype=torch.float64)
+                nf.fit_iterative(model, x_fit, y_fit, method=method, iterations=iterations)
+                return model
+            rows.append({"method": label, "budget": iterations, **_timed(fit, predict, repeats)})
     return rows
 
 
@@ -306,11 +311,18 @@ def _verdict(rows: list[dict]) -> str:
         lines.append(f"RMSE <= {level}: the search {mine:.3f} s, fastest peer {m} {t:.3f} s: "
                      f"{t / mine:.1f}x (target >= {SPEEDUP_TARGET:.0f}x: "
                      f"{'met' if t / mine >= SPEEDUP_TARGET else 'NOT met'})")
+    flm = sorted({r["method"] for r in rows if r["method"].startswith("FLM")})
+    for level in LEVELS:
+        mine = [(t, m) for m in flm if (t := _time_to(rows, m, level)) is not None]
+        best = [(t, m) for m in peers if (t := _time_to(rows, m, level)) is not None]
+        if mine and best:
+            (t_mine, m_mine), (t, m) = min(mine), min(best)
+            lines.append(f"RMSE <= {level}: fastest FLM row ({m_mine}) {t_mine:.4f} s, fastest peer "
+                         f"{t:.3f} s: {t / t_mine:.1f}x")
     mlp = "sklearn MLPRegressor 16-16 tanh lbfgs"
-    ffnn = "FFNN 16-16 tanh fit_ffnn (L-BFGS)"
-    mine, theirs = _time_to(rows, ffnn, 0.003), _time_to(rows, mlp, 0.003)
+    mine, theirs = _time_to(rows, FFNN_VARPRO, 0.003), _time_to(rows, mlp, 0.003)
     if mine is not None and theirs is not None:
-        lines.append(f"FFNN RMSE <= 0.003: fit_ffnn {mine:.3f} s, MLPRegressor {theirs:.3f} s "
+        lines.append(f"FFNN RMSE <= 0.003: varpro {mine:.3f} s, MLPRegressor {theirs:.3f} s "
                      f"({'met' if mine <= theirs else 'NOT met'}: at most MLPRegressor's time)")
     return "\n".join(lines)
 

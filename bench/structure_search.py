@@ -7,8 +7,10 @@ on a shared machine the wall time also measures the other jobs):
 
 1. Mackey-Glass (``jang-example4-data.trn`` to fit, ``.chk`` to test): the default
    ``StructureSearch()`` beside one option changed at a time (score, folds, ridge, gain tests,
-   budgets, look-ahead) and the search configured in ``configs/mackey_glass_flm.yaml``; test
-   RMSE, structure, stop reason, seconds; the median and worst test RMSE over the grid.
+   budgets, look-ahead) and the search that ``configs/mackey_glass_flm.yaml`` configured before
+   its defaults needed no tuning (cv, 5 folds, ridge 1e-8, min_gain 1e-6; the file now takes the
+   defaults); test RMSE, structure, stop reason, seconds; the median and worst test RMSE over the
+   grid.
 2. The 13-input table of ``tests/_structure_tables.py`` (20,000 rows; nonlinear in x2 (odd),
    x6 (even), x11 (odd, times x2); linear in four inputs; six pure-noise inputs): the inputs the
    default search grows, its R^2 on an independent 20,000-row test table, and the best test
@@ -87,7 +89,7 @@ def _mackey_glass() -> str:
         with torch.no_grad():
             rmse = float(((result.model(test.x) - test.y) ** 2).mean().sqrt())
         rmses.append(rmse)
-        name = "defaults" if not options else ("configs/mackey_glass_flm.yaml" if options is CONFIGURED
+        name = "defaults" if not options else ("former configs/mackey_glass_flm.yaml" if options is CONFIGURED
                                                else ", ".join(f"{k}={v}" for k, v in options.items()))
         counts = "x".join(str(n) for n in result.mf_counts.values())
         lines.append(f"{name[:57]:<58}{counts:>11}{rmse:>11.5f}{result.stop_reason:>10}{wall:>9.3f}{cpu:>8.3f}")
