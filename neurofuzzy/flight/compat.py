@@ -27,7 +27,7 @@ attitude. What separates them is the ground (``ground_vertical_wind``, on by def
 runway the air next to it has no mean vertical motion, so each a_N sample with weight on wheels
 is a pseudo-measurement W_D = 0 (1-sigma 1 m/s: the turbulence there); the rollout's vane then
 reads the bias (alpha is the attitude on the runway) and the smoother carries it back over the
-flight. On the tuning flights of bench/natural_accuracy.py (10 s of rollout) it took the vane-bias
+flight. On the tuning flights of bench/natural_accuracy.py (5 s of rollout then) it took the vane-bias
 error from 0.51 / 1.18 deg (median / 90th percentile) to 0.20 / 0.60 deg and W_z from 1.50 / 3.03
 to 0.91 / 1.91 kt RMS; in severe turbulence with a bounced touchdown (2.3 s on the ground) the
 ground's own vertical gusts leave it 1.2 deg off. ``state.attrs["observability"]["b_alpha_W_D_correlation"]`` (``analyse``'s

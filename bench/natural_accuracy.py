@@ -1,0 +1,274 @@
+"""Accuracy on the family of natural flights, end to end through a mapping (issue 10).
+
+Each flight of the family (:mod:`neurofuzzy.simulation.family`: the JSBSim 737 and 787-8, no
+identification inputs, wind stories, turbulence, recorder biases and time skews) is simulated,
+its FDR table written as a CSV file in a neutral decoded layout with a mapping YAML beside it
+(the columns of ``tests/_neutral_layout.py``: its own names, a magnetic heading, a normalised
+flap position, the runway, field and touchdown in the mapping), and processed by ``analyse``
+through that mapping as a recorded file would be. The truth is not handed to ``analyse``'s
+report (only the wind tunnel at the set points, for Table 4); every measure below is taken here
+against the truth table, on the airborne rows from 5 s after the start to touchdown, the truth
+interpolated to the state times (the measures of ``bench/compat_accuracy.py``):
+
+- RMS errors of W_x, W_y, W_z [kt], beta [deg], p, q, r [deg/s]; bias errors of a_x, a_y, a_N
+  [g], the alpha vane and the heading [deg] against the injected biases;
+- R^2 of the processed coefficients (Cx, Cy, CN, Cl, Cm, Cn) and of the smoothed angular
+  accelerations against the truth, beside the model-free reference: a cubic smoothing spline
+  through the 4-Hz attitudes (1-Hz heading), differentiated twice and turned into p_dot, q_dot,
+  r_dot by the kinematic equations, its smoothing picked per axis from a grid AGAINST THE TRUTH
+  (an oracle: no real record could choose it so);
+- Table 3: held-out R^2 of every model; Table 4: of the derivatives at the set points that the
+  tool calls identified, how many are outside 15 % of JSBSim's own, and how many of the targeted
+  set points (CNa, Cma, Cmde, CYb, Cnb, Cndr) are identified.
+
+Per measure the table gives the median over the flights and the value 90 % of them meet (the
+90th percentile of an error, the 10th of an R^2).
+
+Seeds. :data:`BENCH_SEEDS` are the flights this bench reports. :data:`TUNING_SEEDS` are a separate
+set on which the methods of issue 10 (the vane bias from a_N, the heading bias from the track) were
+chosen (``--tuning``); no option was chosen on the bench seeds.
+
+Run: ``python bench/natural_accuracy.py [--workers 2] [--stages compat|all] [--tuning]
+[--seeds 3 4 ...] [--set option=value ...]``. ``--stages compat`` stops after the coefficients
+(no models, no Table 3/4; a minute for 12 flights on 2 cores), ``all`` (default) runs the whole of
+``analyse`` (about a minute per flight per core). One torch thread per worker process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import os
+import sys
+import tempfile
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from _neutral_layout import MAGNETIC_VARIATION_DEG, NEUTRAL  # noqa: E402  (the neutral columns)
+from compat_accuracy import ANGULAR_ACCELERATIONS, COEFFICIENTS, DEG, G, KT, _parse_value, _rms  # noqa: E402
+
+BENCH_SEEDS = tuple(range(1000, 1024))
+TUNING_SEEDS = tuple(range(2000, 2012))
+TARGETED = ("CNa", "Cma", "CYb", "Cnb", "Cmde", "Cndr")
+_SPLINE_LAMBDAS = tuple(10.0 ** k for k in np.arange(-6.0, 1.01, 0.5))
+
+
+def _neutral(fdr: pd.DataFrame, truth: pd.DataFrame, aircraft) -> tuple[pd.DataFrame, dict]:
+    """The recorded FDR table (project layout) rewritten in the neutral layout, and its mapping."""
+    from neurofuzzy.flight.fdr import load_mapping
+
+    columns = {cm.columns[0]: name for name, cm in load_mapping("neurofuzzy").channels.items()}
+    table = pd.DataFrame({"TIME": fdr["t_s"]})
+    keys, angles = aircraft.flap_table
+    for column, name in columns.items():
+        values = fdr[column].to_numpy(dtype=float)
+        if name == "psi":
+            values = np.mod(values - MAGNETIC_VARIATION_DEG, 360.0)
+        if name == "df":
+            values = np.round(np.interp(np.radians(values), angles, keys) * 1024.0) / 1024.0
+        table[NEUTRAL[name][0]] = values
+    channels = {}
+    for name, (column, unit) in NEUTRAL.items():
+        entry = {"column": column, "unit": unit}
+        entry.update({"psi": {"heading": "magnetic"}, "V_a": {"airspeed": "cas"},
+                      "df": {"lookup": "flap_table"}}.get(name, {}))
+        channels[name] = entry
+    mapping = {
+        "name": "neutral", "description": "a natural flight of the family in a neutral decoded layout",
+        "aircraft_type": aircraft.type, "time": {"column": "TIME", "unit": "s"},
+        "magnetic_variation_deg": MAGNETIC_VARIATION_DEG,
+        "runway": {"heading_deg": math.degrees(truth.attrs["runway_heading"]),
+                   "field_elevation_ft": truth.attrs["field_elevation"] / 0.3048},
+        "touchdown_time_s": float(truth.attrs["touchdown_time"]), "channels": channels,
+    }
+    return table, mapping
+
+
+def _r2(estimate, reference) -> float:
+    ok = np.isfinite(estimate) & np.isfinite(reference)
+    e, r = estimate[ok], reference[ok]
+    return float(1.0 - np.sum((e - r) ** 2) / np.sum((r - r.mean()) ** 2))
+
+
+def _spline_reference(record, times: np.ndarray, truth: pd.DataFrame) -> dict[str, float]:
+    """R^2 of p_dot, q_dot, r_dot from smoothing splines through the recorded attitudes at
+    ``times``, each angle's smoothing chosen from a grid against its axis's truth (oracle)."""
+    from scipy.interpolate import make_smoothing_spline
+
+    truth_at = {c: np.interp(times, truth["t"], truth[c]) for c in ANGULAR_ACCELERATIONS}
+    series = {}
+    for name in ("phi", "theta", "psi"):
+        ch = record.channels[name]
+        t, y = np.asarray(ch.t, dtype=float), np.asarray(ch.values, dtype=float)
+        ok = np.isfinite(y)
+        series[name] = (t[ok], np.unwrap(y[ok]) if name == "psi" else y[ok])
+
+    def derivatives(lams):
+        out = {}
+        for name, lam in lams.items():
+            spline = make_smoothing_spline(*series[name], lam=lam)
+            out[name] = [spline(times, nu) for nu in (0, 1, 2)]
+        return out
+
+    def accelerations(d):
+        (ph, ph1, ph2), (th, th1, th2), (ps, ps1, ps2) = d["phi"], d["theta"], d["psi"]
+        sf, cf, st, ct = np.sin(ph), np.cos(ph), np.sin(th), np.cos(th)
+        # time derivatives of p = phi' - psi' sin(theta), q = theta' cos(phi) + psi' cos(theta) sin(phi),
+        # r = psi' cos(theta) cos(phi) - theta' sin(phi)
+        return {
+            "p_dot": ph2 - ps2 * st - ps1 * th1 * ct,
+            "q_dot": th2 * cf - th1 * ph1 * sf + ps2 * ct * sf - ps1 * th1 * st * sf + ps1 * ph1 * ct * cf,
+            "r_dot": ps2 * ct * cf - ps1 * th1 * st * cf - ps1 * ph1 * ct * sf - th2 * sf - th1 * ph1 * cf,
+        }
+
+    chosen = {"phi": 1e-3, "theta": 1e-3, "psi": 1e-1}
+    for name, axis in (("theta", "q_dot"), ("phi", "p_dot"), ("psi", "r_dot")):
+        scores = {lam: _r2(accelerations(derivatives({**chosen, name: lam}))[axis], truth_at[axis])
+                  for lam in _SPLINE_LAMBDAS}
+        chosen[name] = max(scores, key=scores.get)
+    final = accelerations(derivatives(chosen))
+    return {c: _r2(final[c], truth_at[c]) for c in ANGULAR_ACCELERATIONS}
+
+
+def _flight(seed: int, stages: str, options: dict, keep: Path | None) -> dict:
+    """Every measure of one flight (a worker process); its files go under ``keep`` or a temporary
+    folder removed afterwards."""
+    if keep is not None:
+        return _measure(seed, stages, options, Path(keep))
+    with tempfile.TemporaryDirectory(prefix="natural-") as folder:
+        return _measure(seed, stages, options, Path(folder))
+
+
+def _measure(seed: int, stages: str, options: dict, keep: Path) -> dict:
+    import torch
+
+    torch.set_num_threads(1)
+    from neurofuzzy.errors import NeurofuzzyWarning
+    from neurofuzzy.flight.aircraft import load_aircraft
+    from neurofuzzy.flight.coefficients import coefficient_r2
+    from neurofuzzy.flight.compat import CompatOptions
+    from neurofuzzy.pipeline import PipelineConfig, Truth, analyse
+    from neurofuzzy.pipeline.config import RecordConfig
+    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage
+    from neurofuzzy.simulation.family import natural_flight
+    from neurofuzzy.simulation.recorder import RecorderConfig
+    from neurofuzzy.simulation.simulate import simulate
+    from neurofuzzy.simulation.wind_tunnel import true_derivatives
+
+    flight = natural_flight(seed)
+    scenario = flight.scenario
+    if stages == "compat":  # no Table 4: the wind tunnel along the path is not needed
+        scenario = dataclasses.replace(scenario, derivatives=dataclasses.replace(scenario.derivatives, enabled=False))
+    aircraft = load_aircraft(scenario.aircraft_path)
+    row = {k: flight.story[k] for k in ("seed", "aircraft", "story", "turbulence")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NeurofuzzyWarning)
+        fdr, truth = simulate(scenario)
+        folder = keep / f"natural-{seed}"
+        folder.mkdir(parents=True, exist_ok=True)
+        table, mapping = _neutral(fdr, truth, aircraft)
+        table.to_csv(folder / "fdr.csv", index=False, na_rep="")
+        (folder / "mapping.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
+        config = PipelineConfig(record=RecordConfig(mapping=str(folder / "mapping.yaml"), aircraft=str(scenario.aircraft_path)),
+                                compat=CompatOptions(**options))
+        started = time.perf_counter()
+        if stages == "all":
+            result = analyse(folder / "fdr.csv", config, run_dir=folder / "run", truth=Truth(
+                path_derivatives=truth.attrs["derivatives"],
+                set_point_derivatives=lambda c: true_derivatives(c, aircraft=aircraft)))
+            read, compat, coefficients = result.record, result.compat, result.coefficients
+        else:
+            read = read_stage(folder / "fdr.csv", config.record)
+            compat = compat_stage(read, config.compat)
+            coefficients = coefficients_stage(read, compat, config.coefficients)
+        row["seconds"] = time.perf_counter() - started
+    state, td = compat.state, truth.attrs["touchdown_time"]
+    airborne = state[(state["t"] > state["t"].iloc[0] + 5.0) & (state["t"] < td)]
+    for column, scale, unit in (("W_x", KT, "kt"), ("W_y", KT, "kt"), ("W_z", KT, "kt"), ("beta", DEG, "deg"),
+                                ("p", DEG, "deg/s"), ("q", DEG, "deg/s"), ("r", DEG, "deg/s")):
+        row[f"{column} {unit}"] = _rms(airborne, truth, column, scale)
+    biases = RecorderConfig.from_dict(scenario.recorder).biases_si()
+    mid = airborne.iloc[len(airborne) // 2]
+    for column, channel, scale, unit in (("b_ax", "a_x", G, "g"), ("b_ay", "a_y", G, "g"), ("b_aN", "a_N", G, "g"),
+                                         ("b_alpha", "alpha", DEG, "deg"), ("b_psi", "psi", DEG, "deg")):
+        row[f"d {column} {unit}"] = abs(mid[column] - biases[channel]) / scale
+    rates = coefficient_r2(airborne.assign(airborne=True), truth, columns=ANGULAR_ACCELERATIONS)
+    reference = _spline_reference(read.record, airborne["t"].to_numpy(), truth)
+    for c in ANGULAR_ACCELERATIONS:
+        row[f"R2 {c}"], row[f"R2 {c} spline"] = rates[c], reference[c]
+    processed = coefficients.processed
+    scores = coefficient_r2(processed[processed["t"] > processed["t"].iloc[0] + 5.0], truth)
+    row.update({f"R2 {c}": scores[c] for c in COEFFICIENTS})
+    if stages == "all":
+        table3 = result.models.table3
+        row["models R2val>=0.95"] = int((table3["r2_val"] >= 0.95).sum())
+        row["models"] = len(table3)
+        t4 = result.analysis.table4.merge(
+            result.analysis.identifiability[["derivative", "condition", "model", "identifiable"]],
+            on=["derivative", "condition", "model"])
+        t4 = t4[np.isfinite(t4["truth"]) & (t4["truth"] != 0)]
+        error = (t4["estimate"] - t4["truth"]).abs() / t4["truth"].abs()
+        identified = t4["identifiable"].astype(bool)
+        row["identified"] = int(identified.sum())
+        row["identified >15%"] = int((identified & (error > 0.15)).sum())
+        targeted = t4["derivative"].isin(TARGETED)
+        row["targeted"] = int(targeted.sum())
+        row["targeted identified"] = int((targeted & identified).sum())
+    return row
+
+
+_HIGHER_IS_BETTER = ("R2",)
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Median and the value 90 % of the flights meet, per measure."""
+    out = []
+    for column in rows.columns:
+        if column in ("seed", "aircraft", "story", "turbulence") or not np.issubdtype(rows[column].dtype, np.number):
+            continue
+        values = rows[column].to_numpy(dtype=float)
+        higher = column.startswith(_HIGHER_IS_BETTER)
+        out.append({"measure": column, "median": float(np.nanmedian(values)),
+                    "90% of flights": float(np.nanpercentile(values, 10.0 if higher else 90.0)),
+                    "worst": float(np.nanmin(values) if higher else np.nanmax(values))})
+    return pd.DataFrame(out)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=None, help="flights of the family (default BENCH_SEEDS)")
+    parser.add_argument("--tuning", action="store_true", help="the tuning seeds (TUNING_SEEDS) instead")
+    parser.add_argument("--stages", choices=("compat", "all"), default="all")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--set", nargs="*", default=[], metavar="OPTION=VALUE", help="CompatOptions for every flight")
+    parser.add_argument("--keep", type=Path, default=None, help="keep the FDR files and run folders here")
+    parser.add_argument("--csv", type=Path, default=None, help="write the per-flight rows here")
+    args = parser.parse_args(argv)
+    seeds = args.seeds or (TUNING_SEEDS if args.tuning else BENCH_SEEDS)
+    options = {k: _parse_value(v) for k, v in (item.split("=", 1) for item in args.set)}
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    started = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        rows = pd.DataFrame(list(pool.map(_flight, seeds, [args.stages] * len(seeds), [options] * len(seeds),
+                                          [args.keep] * len(seeds))))
+    if args.csv is not None:
+        rows.to_csv(args.csv, index=False)
+    with pd.option_context("display.width", 250, "display.max_columns", 60, "display.float_format", "{:.3g}".format):
+        print(rows.to_string(index=False))
+        print()
+        print(summary(rows).to_string(index=False))
+    print(f"\n{len(seeds)} flights, {args.workers} workers, {time.perf_counter() - started:.0f} s wall")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

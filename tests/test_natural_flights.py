@@ -1,0 +1,58 @@
+"""Issue 10's targets on a few flights of the family of natural flights (slow).
+
+Four members (seeds 3000-3003: neither the bench's nor the tuning seeds of
+bench/natural_accuracy.py), each simulated, read and reconstructed with the default options.
+Asserted on every flight, the targets of issue 10 that the bench's distributions meet at their
+90th percentile (bench/README.md, "Issue 10"): accelerometer biases within 0.002 g, the heading
+bias within 0.15 deg (GPS track against heading + drift) and p, q, r within 0.3 deg/s RMS. The
+vane bias and W_z, whose targets the family does not meet, are asserted at about the bench's worst
+flight (0.8 deg and 2.5 kt), so that a regression shows. beta (0.5 deg at the 90th percentile) is
+not met: the bench's 90th percentile is 0.71 deg, and seeds 3000 and 3001 give 1.07 and 1.25 deg.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from neurofuzzy.errors import NeurofuzzyWarning
+from neurofuzzy.flight.compat import reconstruct
+from neurofuzzy.flight.fdr import read_fdr
+from neurofuzzy.simulation.family import natural_flight
+from neurofuzzy.simulation.recorder import RecorderConfig
+from neurofuzzy.simulation.simulate import simulate
+
+SEEDS = (3000, 3001, 3002, 3003)
+G = 9.80665
+KT = 1852.0 / 3600.0
+
+
+def _rms(state, truth, column) -> float:
+    return float(np.sqrt(np.mean((state[column] - np.interp(state["t"], truth["t"], truth[column])) ** 2)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", SEEDS)
+def test_natural_flight_meets_the_bias_and_rate_targets(seed):
+    flight = natural_flight(seed)
+    scenario = dataclasses.replace(flight.scenario,
+                                   derivatives=dataclasses.replace(flight.scenario.derivatives, enabled=False))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NeurofuzzyWarning)
+        fdr, truth = simulate(scenario)
+        state = reconstruct(read_fdr(fdr), scenario.aircraft_path)
+    airborne = state[(state["t"] > state["t"].iloc[0] + 5.0) & (state["t"] < truth.attrs["touchdown_time"])]
+    mid = airborne.iloc[len(airborne) // 2]
+    biases = RecorderConfig.from_dict(scenario.recorder).biases_si()
+    story = flight.story
+    for column, channel in (("b_ax", "a_x"), ("b_ay", "a_y"), ("b_aN", "a_N")):
+        assert abs(mid[column] - biases[channel]) / G < 0.002, (column, story)
+    assert abs(mid["b_psi"] - biases["psi"]) < math.radians(0.15), story
+    for column in ("p", "q", "r"):
+        assert _rms(airborne, truth, column) < math.radians(0.3), (column, story)
+    assert abs(mid["b_alpha"] - biases["alpha"]) < math.radians(0.8), story
+    assert _rms(airborne, truth, "W_z") < 2.5 * KT, story
