@@ -146,3 +146,58 @@ def test_bad_input_raises(path):
         PhenomenaConfig(h_b_ground=0.8)
     with pytest.raises(ValueError, match="not phenomena"):
         PhenomenaConfig(min_effect={"Cxyz": 1.0})
+
+
+def _best_shift(estimate, t, t_truth, truth, span=0.5, step=0.005):
+    """The shift ``s`` [s] minimising the RMS of ``estimate(t) - truth(t + s)``."""
+    shifts = np.arange(-span, span + step / 2, step)
+    rms = [np.sqrt(np.mean((estimate - np.interp(t + s, t_truth, truth)) ** 2)) for s in shifts]
+    return float(shifts[int(np.argmin(rms))])
+
+
+@pytest.fixture(scope="module")
+def linear_737_flight():
+    """The phenomena flight with the linear JSBSim 737 through the pipeline's first stages."""
+    from neurofuzzy.pipeline.config import RecordConfig
+    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage
+    from neurofuzzy.simulation.simulate import load_scenario, simulate
+
+    scenario = load_scenario("phenomena_crosswind_737")
+    fdr, truth = simulate(scenario)
+    read = read_stage(fdr, RecordConfig(aircraft=str(scenario.aircraft_path)))
+    return read, coefficients_stage(read, compat_stage(read)).processed, truth
+
+
+@pytest.mark.slow
+def test_linear_737_reconstruction_has_no_time_shift_and_no_static_phenomenon(linear_737_flight, tmp_path):
+    """The recorder has no time offsets, so the reconstructed angles, their rates and the
+    coefficients line up with the truth (measured best shifts 0-25 ms, against the 50-100 ms a
+    reconstruction lag would need to make the Cy-beta loop the models show); and the FLMs find
+    none of the static phenomena the linear 737 does not have."""
+    from scipy.signal import butter, sosfiltfilt
+
+    from neurofuzzy.flight.coefficients import CoefficientOptions, _derivative
+    from neurofuzzy.pipeline.config import EnsemblesConfig, ModelsConfig
+    from neurofuzzy.pipeline.stages import models_stage
+
+    read, processed, truth = linear_737_flight
+    rows = processed["model_row"].to_numpy(dtype=bool)
+    path = processed[rows]
+    t, t_truth = path["t"].to_numpy(), truth["t"].to_numpy()
+    # the truth low-passed (zero phase) to what a 4-Hz record holds
+    sos = butter(4, 1.5, fs=1.0 / np.median(np.diff(t_truth)), output="sos")
+    smooth = {c: sosfiltfilt(sos, truth[c].to_numpy()) for c in ("alpha", "beta", "Cy", "CN", "Cn")}
+    for name in smooth:
+        assert abs(_best_shift(path[name].to_numpy(), t, t_truth, smooth[name])) <= 0.05, name
+    for angle in ("alpha", "beta"):
+        # the processing's own derivative of the true angle at the rows (JSBSim's alphadot and
+        # betadot columns omit the wind's rate: they are not d(angle)/dt)
+        t_all = processed["t"].to_numpy()
+        rate = _derivative(np.interp(t_all, t_truth, truth[angle].to_numpy()), t_all[1] - t_all[0], CoefficientOptions())
+        assert abs(_best_shift(path[f"{angle}_dot"].to_numpy(), t, t_all, rate)) <= 0.05, angle
+
+    config = ModelsConfig(coefficients={"Cm": "eq1", "Cn": "eq2"}, kinds=("flm",))
+    models = models_stage(path, config, EnsemblesConfig(), runs_dir=tmp_path)
+    found = detect_phenomena(models.ensembles["FLM"], path, aircraft=read.aircraft).table.set_index("phenomenon")
+    static = ["Cnb_sideslip", "Cnb_ground", "Cndr_ground", "Cm_crosswind_ground", "Cnr_unstable"]
+    assert not found.loc[static, "found"].any(), found.loc[static, ["estimate", "lower", "upper"]]
