@@ -71,11 +71,12 @@ def test_the_structure_search_is_a_curve_over_its_fits(runs):
     assert len(history) > 2  # the search fitted candidates beyond the start
     acc = _events(result.run_dir)
     tags = set(acc.Tags()["scalars"])
-    curve_tags = {"r2_train", "r2_val", "n_cells", "n_parameters", "candidate/r2_train",
-                  "candidate/r2_val", "mfs/a", "mfs/b"}
-    assert {f"fit/structure/{tag}" for tag in curve_tags} <= tags
+    curve_tags = {f"fit/structure/{tag}" for tag in ("r2_train", "r2_val", "n_cells", "n_parameters",
+                                                      "candidate/r2_train", "candidate/r2_val")}
+    curve_tags |= {"structure/mfs/a", "structure/mfs/b"}
+    assert curve_tags <= tags
     for tag in curve_tags:
-        assert _steps(acc, f"fit/structure/{tag}") == list(range(len(history))), tag
+        assert _steps(acc, tag) == list(range(len(history))), tag
     # each candidate's own R^2, and the accepted structure's as a staircase ending at the result
     assert _values(acc, "fit/structure/candidate/r2_val") == pytest.approx(
         [row["r2_val"] for row in history], rel=1e-6)
@@ -83,7 +84,7 @@ def test_the_structure_search_is_a_curve_over_its_fits(runs):
     assert cells[0] == 1 and cells[-1] == result.metrics["n_cells"]
     assert all(later >= earlier for earlier, later in zip(cells, cells[1:]))
     assert _values(acc, "fit/structure/r2_val")[-1] == pytest.approx(result.structure.r2_val, rel=1e-6)
-    assert _values(acc, "fit/structure/mfs/a")[-1] == result.metrics["mf_counts"]["a"]
+    assert _values(acc, "structure/mfs/a")[-1] == result.metrics["mf_counts"]["a"]
     assert _values(acc, "fit/structure/n_parameters")[-1] == result.metrics["n_cells"] * 3
     accepted = [i for i, row in enumerate(history) if row["accepted"]]
     assert [e.step for e in acc.Tensors("fit/structure/mf_counts/text_summary")] == accepted
@@ -127,7 +128,7 @@ def test_the_default_tab_opens_on_curves_not_on_single_points(runs):
         for tag in acc.Tags()["images"]:
             points[tag] = 2
     groups = list(dict.fromkeys(tag.split("/", 1)[0] for tag in sorted(points)))
-    assert groups == ["fit", "prediction", "summary"]
+    assert groups == ["fit", "prediction", "structure", "summary"]
     assert all(count > 1 for tag, count in points.items() if tag.startswith("fit/"))
     assert all(count == 1 for tag, count in points.items() if tag.startswith("summary/"))
 

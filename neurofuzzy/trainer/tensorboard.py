@@ -1,19 +1,22 @@
 """TensorBoard events of a run: the fit's curves, the structure search, the figure, the hparams.
 
 TensorBoard's default tab (Time Series) groups the tags by their part before the first ``/``,
-sorts the groups by name and opens the first two: here ``fit`` (every curve), ``prediction``
-(the figures), then ``summary`` (the final metrics, one point each).
+sorts the groups by name and opens the first two: here ``fit`` (the curves), ``prediction`` (the
+figures), then ``structure`` (the functions per input) and ``summary`` (the final metrics, one
+point each).
 
 - ``fit/loss``, ``fit/loss_val``, ``fit/r2_train``, ``fit/r2_val`` (Eqs. 6-7): one point per
   iteration of an iterative or hybrid fit (step = iteration, from 1); the least-squares solve of
   a fixed FLM structure is one point at step 1.
 - ``fit/structure/...``: one point per fit of the structure search, step = the fit's index in
   ``StructureResult.history`` (0: the all-ones start), so a search that accepts one step still
-  draws a curve over the candidates it tried. ``r2_train``, ``r2_val``, ``n_cells``,
-  ``n_parameters`` and ``mfs/<input>`` are those of the structure accepted by that fit (a
-  staircase); ``candidate/r2_train`` and ``candidate/r2_val`` those of the fitted candidate
-  itself; the text ``mf_counts`` at each accepted fit.
+  draws a curve over the candidates it tried. ``r2_train``, ``r2_val``, ``n_cells`` and
+  ``n_parameters`` are those of the structure accepted by that fit (a staircase);
+  ``candidate/r2_train`` and ``candidate/r2_val`` those of the fitted candidate itself; the
+  text ``mf_counts`` at each accepted fit.
 - ``prediction/<rows>``: predicted against measured target (:func:`prediction_figure`).
+- ``structure/mfs/<input>``: the functions per input of the accepted structure, the same steps
+  (a group of their own: one card per input).
 - ``summary/<metric>``: the :data:`METRICS` of the run's ``metrics.json``.
 
 The hparams table has one trial per run folder (its path under ``--logdir``); its columns are
@@ -149,7 +152,7 @@ class RunLogger:
             self.writer.add_scalar("fit/structure/n_cells", accepted["n_cells"], step)
             self.writer.add_scalar("fit/structure/n_parameters", accepted["n_parameters"], step)
             for name, count in accepted["mf_counts"].items():
-                self.writer.add_scalar(f"fit/structure/mfs/{name}", count, step)
+                self.writer.add_scalar(f"structure/mfs/{name}", count, step)
 
     def figure(self, fig: Figure, *, rows: str, step: int = 0) -> None:
         self.writer.add_figure(f"prediction/{rows}", fig, global_step=step, close=False)
