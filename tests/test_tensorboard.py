@@ -149,6 +149,7 @@ def test_hparams_columns_through_tensorboards_backend(runs):
     metric_tags = [info.name.tag for info in experiment.metric_infos]
     assert metric_tags[:3] == ["summary/r2_val", "summary/r2_train", "summary/seconds"]
     assert metric_tags == [f"summary/{key}" for key in METRICS]
+    assert [info.display_name for info in experiment.metric_infos[:3]] == ["R^2 val", "R^2 train", "seconds"]
 
     request = api_pb2.ListSessionGroupsRequest(
         experiment_name="",

@@ -49,14 +49,11 @@ HPARAMS = KEY_HPARAMS + ("model.hidden", "validation", "fit.iterations", "fit.lr
                          "seed", "name", "data.train")
 #: The hparams of :data:`HPARAMS` that are numbers (the others are strings).
 _NUMERIC_HPARAMS = frozenset({"fit.iterations", "fit.lr", "fit.ridge", "seed"})
-#: The metric columns (keys of the run's ``metrics.json``), the first five shown at first.
-METRICS = ("r2_val", "r2_train", "seconds", "test_rmse", "n_parameters", "rmse", "val_rmse",
-           "test_r2", "test_ndei", "n_cells", "iterations")
-#: Display names of the metric columns.
-_METRIC_NAMES = {"r2_val": "R^2 val", "r2_train": "R^2 train", "seconds": "seconds",
-                 "test_rmse": "RMSE test", "n_parameters": "parameters", "rmse": "RMSE train",
-                 "val_rmse": "RMSE val", "test_r2": "R^2 test", "test_ndei": "NDEI test",
-                 "n_cells": "cells", "iterations": "iterations"}
+#: The metric columns: key of the run's ``metrics.json`` -> column title; the first five are
+#: shown at first.
+METRICS = {"r2_val": "R^2 val", "r2_train": "R^2 train", "seconds": "seconds", "test_rmse": "RMSE test",
+           "n_parameters": "parameters", "rmse": "RMSE train", "val_rmse": "RMSE val",
+           "test_r2": "R^2 test", "test_ndei": "NDEI test", "n_cells": "cells", "iterations": "iterations"}
 
 
 def run_hparams(cfg: RunConfig, metrics: dict) -> dict[str, str | float]:
@@ -179,8 +176,8 @@ class RunLogger:
                 for key in HPARAMS
             ],
             metric_infos=[
-                api_pb2.MetricInfo(name=api_pb2.MetricName(tag=f"summary/{key}"), display_name=_METRIC_NAMES[key])
-                for key in METRICS
+                api_pb2.MetricInfo(name=api_pb2.MetricName(tag=f"summary/{key}"), display_name=title)
+                for key, title in METRICS.items()
             ],
         )
         end = plugin_data_pb2.SessionEndInfo(status=api_pb2.STATUS_SUCCESS)
