@@ -12,6 +12,7 @@ from neurofuzzy.analysis.derivatives import (
     TABLE4_COLUMNS,
     autograd_gradient,
     central_difference,
+    common_envelope,
     derivative,
     derivative_spec,
     derivatives_along_path,
@@ -184,6 +185,26 @@ def test_set_point_conditions_follow_table4_rules():
     np.testing.assert_allclose(sp["hdot"], air["hdot"].max())
     with pytest.raises(ValueError, match="override 'zz'"):
         set_point_conditions(fl, overrides={"zz": 1.0})
+
+
+def test_a_set_point_held_near_zero_lies_inside_every_models_envelope():
+    """Models fitted on a training split of the rows have a narrower envelope than the flight:
+    the set point's value nearest to zero is taken inside all of them, not at the flight's edge."""
+
+    class Fitted:
+        def __init__(self, **envelope):
+            self.envelope = envelope
+
+    fl = flight()
+    air = fl[fl["airborne"]]
+    models = [Fitted(hdot=(-3.5, -1.6), q=(-0.1, 0.1)), Fitted(hdot=(-3.9, -1.8))]
+    assert common_envelope(models) == {"hdot": (-3.5, -1.8), "q": (-0.1, 0.1)}
+    sp = set_point_conditions(fl, envelope=common_envelope(models))
+    np.testing.assert_allclose(sp["hdot"], -1.8)  # the flight's own nearest value is air["hdot"].max()
+    assert air["hdot"].max() > -1.8
+    np.testing.assert_allclose(sp["q"], 0.0)  # zero inside: unchanged
+    with pytest.raises(ValueError, match=r"do not overlap in \['hdot'\]"):
+        common_envelope([Fitted(hdot=(-3.0, -2.0)), Fitted(hdot=(-1.5, -1.0))])
 
 
 def test_set_point_table_long_format_with_truth():

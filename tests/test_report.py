@@ -238,3 +238,21 @@ def test_windshear_figure(tmp_path):
     assert png.is_file()
     with pytest.raises(ValueError, match=r"lacks the column\(s\) \['W_y'\]"):
         figures.windshear_history(state.drop(columns="W_y"), hazard, tmp_path / "x.png")
+
+
+def test_the_paper_comparison_claims_an_adverse_sign_only_where_its_band_excludes_zero():
+    """Cnr crossing zero inside its band is 'not resolved'; Cnr whose band lies above zero is the
+    paper's unstable yaw damping; Cnb positive throughout is 'not seen'."""
+    from neurofuzzy.analysis.report import _paper_items
+
+    t = np.linspace(0.0, 30.0, 31)
+    cnr = np.where(t > 25.0, 0.1, -0.3)
+    path = pd.DataFrame({"t": t, "Cnb": 0.15, "Cnb_lower": 0.1, "Cnb_upper": 0.2,
+                         "Cnr": cnr, "Cnr_lower": cnr - 0.2, "Cnr_upper": cnr + 0.2})
+    facts = {"path_model": "FLM", "touchdown_s": "30.0"}
+    directional, damping = _paper_items(facts, path, None, None)
+    assert "not seen" in directional
+    assert "not resolved, no finding" in damping and "unstable yaw damping as in the paper" not in damping
+    path["Cnr_lower"] = cnr - 0.05
+    damping = _paper_items(facts, path, None, None)[1]
+    assert "unstable yaw damping as in the paper (band wholly positive in 5 rows)" in damping

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -48,6 +48,7 @@ __all__ = [
     "set_point_truth",
     "excitation",
     "outside_envelope",
+    "common_envelope",
     "identifiability",
     "TABLE4_COLUMNS",
 ]
@@ -412,6 +413,7 @@ def set_point_conditions(
     alpha_deg: Sequence[float] = (0.0, 5.0, 10.0),
     beta_deg: Sequence[float] = (0.0, -5.0, -10.0),
     overrides: Mapping[str, float] | None = None,
+    envelope: Mapping[str, tuple[float, float]] | None = None,
 ) -> pd.DataFrame:
     """Set-point conditions in the form of Table 4, from the flight's processed table.
 
@@ -422,7 +424,10 @@ def set_point_conditions(
     rarely gives ``k1 = 0``) they take the flown value nearest to zero, so that a set point does not
     extrapolate the model in an input it is not about. Controls (:data:`CONTROL_INPUTS`),
     ``mach``, ``V``, ``h``, ``h_b`` are at their flight means (over the ``airborne`` rows where
-    the table has that column). ``overrides`` (name -> SI value) replace any of these in every
+    the table has that column). ``envelope`` (name -> (min, max), optional: the models' common
+    training envelope) narrows the range in which the value nearest to zero is taken, so that it
+    lies inside every model's envelope where the models were fitted on part of the rows (a
+    validation split). ``overrides`` (name -> SI value) replace any of these in every
     row, e.g. ``{"da": 0.0, "dr": 0.0}`` as in the paper. Only columns present in ``flight``
     appear. Returns a DataFrame with ``condition`` (label, e.g. ``"alpha=5 deg"``), ``sweep`` and
     the input columns.
@@ -440,8 +445,11 @@ def set_point_conditions(
     base: dict[str, float] = {}
     for name in DYNAMIC_INPUTS + ("phi",):
         if name in flight.columns:
-            # zero, or the flown value nearest to it
-            base[name] = float(np.clip(0.0, rows[name].min(), rows[name].max()))
+            # zero, or the flown value nearest to it (inside the models' envelope where given)
+            low, high = float(rows[name].min()), float(rows[name].max())
+            if envelope is not None and name in envelope:
+                low, high = max(low, envelope[name][0]), min(high, envelope[name][1])
+            base[name] = float(np.clip(0.0, low, high))
     for name in CONTROL_INPUTS + _MEAN_INPUTS:
         if name in flight.columns:
             base[name] = float(rows[name].mean())
@@ -566,6 +574,21 @@ def outside_envelope(
             for i in np.flatnonzero((columns[name] < low) | (columns[name] > high)):
                 out[i].append(name)
     return out
+
+
+def common_envelope(models: Iterable[AeroModel | ModelEnsemble]) -> dict[str, tuple[float, float]]:
+    """The intersection of the models' training envelopes, per input (an input some models lack
+    takes the range of those that have it). An empty intersection (models fitted on disjoint
+    ranges) is a ``ValueError`` naming the input."""
+    common: dict[str, tuple[float, float]] = {}
+    for model in models:
+        for name, (low, high) in model.envelope.items():
+            lo, hi = common.get(name, (-math.inf, math.inf))
+            common[name] = (max(lo, float(low)), min(hi, float(high)))
+    empty = sorted(name for name, (low, high) in common.items() if low > high)
+    if empty:
+        raise ValueError(f"common_envelope: the models' training envelopes do not overlap in {empty}")
+    return common
 
 
 def _warn_outside(model: AeroModel | ModelEnsemble, columns: Mapping[str, np.ndarray], what: str) -> None:

@@ -699,6 +699,10 @@ def _final_rows(path: pd.DataFrame, touchdown: float | None, seconds: float = 10
     return path[path["t"] >= end - seconds]
 
 
+#: a ground-effect change below this is rounding, not a dependence on h/b (a model without h/b)
+_NO_CHANGE = 1e-9
+
+
 def _paper_items(facts: Mapping[str, str], path: pd.DataFrame | None, ground: pd.DataFrame | None,
                  not_applicable: pd.DataFrame | None) -> list[str]:
     """The flight against the paper's findings (section VI): directional instability (Cnb < 0) and
@@ -716,27 +720,39 @@ def _paper_items(facts: Mapping[str, str], path: pd.DataFrame | None, ground: pd
             return (f"{_number(path[name].min(), 3)} to {_number(path[name].max(), 3)} along the path, "
                     f"{_number(last[name].min(), 3)} to {_number(last[name].max(), 3)} {final}")
 
+        def sign(name: str, adverse: int, found: str, not_seen: str) -> str:
+            # the paper's adverse sign counts where the band along the path lies wholly on
+            # that side; an estimate that crosses zero inside its band is not resolved
+            lower, upper = f"{name}_lower", f"{name}_upper"
+            wholly = ((path[lower] > 0) if adverse > 0 else (path[upper] < 0)) if lower in path else None
+            touches = (path[name] > 0) if adverse > 0 else (path[name] < 0)
+            if wholly is not None and wholly.any():
+                return f"{found} (band wholly {'positive' if adverse > 0 else 'negative'} in {int(wholly.sum())} rows)"
+            if touches.any():
+                return (f"the estimate crosses zero in {int(touches.sum())} rows but its band includes zero there: "
+                        "not resolved, no finding")
+            return not_seen
+
         if "Cnb" in path.columns:
-            unstable = (path["Cnb"] < 0).any()
             items.append(f"**Directional stability** ({model} Cnb [1/rad]): {span('Cnb')}: "
-                         + ("it turns negative, a directional instability as the paper found."
-                            if unstable else "positive throughout, stable: the paper's directional instability "
-                                             "(Cnb < 0 before touchdown) is not seen."))
+                         + sign("Cnb", -1, "it turns negative, a directional instability as the paper found",
+                                "positive throughout, stable: the paper's directional instability "
+                                "(Cnb < 0 before touchdown) is not seen") + ".")
         if "Cnr" in path.columns:
             items.append(f"**Yaw damping** ({model} Cnr [per r b/2V]): {span('Cnr')}: "
-                         + ("it turns positive, unstable yaw damping as in the paper."
-                            if (path["Cnr"] > 0).any() else "negative throughout, damped: the paper's unstable "
-                                                             "yaw damping (+Cnr) is not seen."))
+                         + sign("Cnr", +1, "it turns positive, unstable yaw damping as in the paper",
+                                "negative throughout, damped: the paper's unstable yaw damping (+Cnr) is not seen")
+                         + ".")
         control = []
         if "Cndr" in path.columns:
             control.append(f"rudder Cndr {span('Cndr')}: "
-                           + ("positive somewhere, lost rudder effectiveness as in the paper"
-                              if (path["Cndr"] > 0).any() else "negative throughout, the rudder stays effective "
-                                                                "(the paper: positive in the final 10 s)"))
+                           + sign("Cndr", +1, "positive, lost rudder effectiveness as in the paper",
+                                  "negative throughout, the rudder stays effective (the paper: positive in the "
+                                  "final 10 s)"))
         if "Cmde" in path.columns:
             control.append(f"elevator Cmde {span('Cmde')}: "
-                           + ("positive somewhere, lost elevator effectiveness"
-                              if (path["Cmde"] > 0).any() else "negative throughout, the elevator stays effective"))
+                           + sign("Cmde", +1, "positive, lost elevator effectiveness",
+                                  "negative throughout, the elevator stays effective"))
         if control:
             items.append(f"**Control effectiveness** ({model}, per rad): " + "; ".join(control) + ".")
     if ground is not None and len(ground):
@@ -747,6 +763,8 @@ def _paper_items(facts: Mapping[str, str], path: pd.DataFrame | None, ground: pd
             if hit.empty:
                 return "n/a"
             r = hit.iloc[0]
+            if abs(r["change"]) < _NO_CHANGE:
+                return "0 (the model does not depend on h/b there)"
             return f"{_number(r['change'], 2)} ({r['change [%]']:+.1f} %; band {_number(r['band width at the lowest h/b'], 2)} wide)"
 
         items.append(

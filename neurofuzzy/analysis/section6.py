@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from neurofuzzy.analysis.derivatives import (
+    common_envelope,
     derivatives_along_path,
     identifiability,
     reference_lengths,
@@ -163,7 +164,10 @@ def analyse_models(
             else:
                 warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
-    set_points = set_point_conditions(processed, overrides=config.set_point_overrides)
+    # an input held at its flown value nearest zero (k1, hdot) is taken inside every model's
+    # envelope: the models were fitted on the training split of these rows
+    set_points = set_point_conditions(airborne, overrides=config.set_point_overrides,
+                                      envelope=common_envelope(m for kind in models.values() for m in kind.values()))
     if true_derivatives is not None:
         truth = set_point_truth(set_points, true_derivatives(set_points.drop(columns=["condition", "sweep"])))
     parts = []
