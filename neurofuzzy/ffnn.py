@@ -30,6 +30,7 @@ import torch
 from torch import nn
 
 from neurofuzzy.flm import _dtype_from
+from neurofuzzy.metrics import mse, r2_score
 
 __all__ = ["FFNN", "ACTIVATIONS"]
 
@@ -227,7 +228,8 @@ class _Objective:
         lo, hi = model.x_min.double(), model.x_max.double()
         self.scale = (lo, hi, float(model.y_mean), float(model.y_std))
         self.z, self.t = self.inputs(x), self.targets(y)
-        self.last: tuple[np.ndarray, torch.Tensor] | None = None
+        # (theta, output layer c, training MSE without the weight decay) of the last evaluation
+        self.last: tuple[np.ndarray, torch.Tensor, float] | None = None
 
     def inputs(self, x: torch.Tensor) -> torch.Tensor:
         lo, hi, _, _ = self.scale
@@ -283,7 +285,6 @@ class _Objective:
         """``(L, dL/dtheta)`` by a forward pass, the output solve and a hand-written backward pass."""
         layers, inputs, pre = self._hidden(theta, self.z)
         c = self._output_layer(inputs[-1])
-        self.last = (theta.copy(), c)
         weight_out = c[:-1]
         residual = inputs[-1] @ weight_out + c[-1] - self.t  # (B,)
         n = residual.shape[0]
@@ -297,16 +298,12 @@ class _Objective:
                 delta = delta @ layers[i][0]  # (B, width of layer i - 1)
         grad = torch.cat([torch.cat([gw.reshape(-1), gb]) for gw, gb in reversed(grads)])
         loss = float(residual @ residual) / n
+        self.last = (theta.copy(), c, loss)
         if self.weight_decay > 0.0:
             vector = torch.from_numpy(theta)
             loss += 0.5 * self.weight_decay * (float(vector @ vector) + float(c @ c))
             grad = grad + self.weight_decay * vector
         return loss, grad.numpy()
-
-    def mse(self, theta: np.ndarray) -> float:
-        """Training MSE of the standardised prediction (no weight-decay term)."""
-        residual = self.predict(theta, self.z) - self.t
-        return float(residual @ residual) / residual.shape[0]
 
     def assign(self, model: FFNN, theta: np.ndarray) -> None:
         c = self.output_layer(theta)
@@ -427,6 +424,7 @@ class _VariableProjection:
         self.theta = self.objective.theta()
         self.f, self.g = self.objective(self.theta) if self.theta.size else (0.0, self.theta)
         self.pairs: list[tuple[np.ndarray, np.ndarray, float]] = []  # (s, y, 1 / s^T y)
+        self.variance = float(((y.double() - y.double().mean()) ** 2).mean())  # denominator of Eq. 6
 
     def _direction(self) -> np.ndarray:
         """``-H g`` by the two-loop recursion (Nocedal & Wright Alg. 7.4)."""
@@ -444,7 +442,8 @@ class _VariableProjection:
         return -q
 
     def step(self) -> bool:
-        self.model.eval()
+        if self.model.training:
+            self.model.eval()
         if self.theta.size == 0:  # no hidden layer: the output solve is the whole fit
             self.objective.assign(self.model, self.theta)
             return False
@@ -464,6 +463,26 @@ class _VariableProjection:
         self.objective.assign(self.model, self.theta)
         small = float(np.abs(self.g).max()) < _TOLERANCE or decrease <= _TOLERANCE * max(abs(self.f), 1e-300)
         return not small
+
+    def row(self, iteration: int, x, y, x_val, y_val) -> dict:
+        """The history row of ``fit_iterative`` (``_evaluate``'s keys: MSE, Eq. 7, and R^2,
+        Eq. 6) from the float64 weights, without the ``nn.Module`` calls."""
+        _, _, mean, std = self.objective.scale
+        out = {"iteration": iteration}
+        last = self.objective.last
+        with torch.no_grad():
+            if last is not None and np.array_equal(last[0], self.theta):
+                # the line search's last evaluation: its MSE of the standardised target
+                out["loss"] = last[2] * std**2
+                out["r2_train"] = 1.0 - out["loss"] / self.variance
+            else:
+                y_hat = self.objective.predict(self.theta, self.objective.z) * std + mean
+                out["loss"], out["r2_train"] = float(mse(y_hat, y.double())), float(r2_score(y_hat, y.double()))
+            if x_val is not None:
+                y_hat = self.objective.predict(self.theta, self.objective.inputs(x_val)) * std + mean
+                out["loss_val"] = float(mse(y_hat, y_val.double()))
+                out["r2_val"] = float(r2_score(y_hat, y_val.double()))
+        return out
 
     def state_dict(self) -> dict:
         def stack(i):

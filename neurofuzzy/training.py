@@ -529,7 +529,9 @@ def fit_iterative(
     stop_reason = "iterations"
     for iteration in range(done + 1, iterations + 1):
         progressed = stepper.step()
-        row = _evaluate(model, iteration, x, y, x_val, y_val)
+        # a stepper that evaluates the model itself reports the row from its own forward pass
+        row = (stepper.row(iteration, x, y, x_val, y_val) if hasattr(stepper, "row")
+               else _evaluate(model, iteration, x, y, x_val, y_val))
         error = diverged(iteration, row["loss"])
         if error is not None:
             model.load_state_dict(start_state)
