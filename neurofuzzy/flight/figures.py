@@ -94,7 +94,7 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
         f"{label} {state[name].mean() * DEG_PER_RAD:+.2f} deg" for name, label in (("b_alpha", r"$b_\alpha$"), ("b_psi", r"$b_\psi$"))
     )
     # the angle biases as a line of the legend, not a box over the data
-    ax.plot([], [], linestyle="none", label=f"vane and heading biases: {angles}")
+    ax.plot([], [], linestyle="none", label=f"vane, heading biases: {angles}")
     ax.margins(y=0.3)
 
     ax = axes[4]
@@ -132,7 +132,8 @@ def flight_data_figure(state: pd.DataFrame, processed: pd.DataFrame, record, pat
             ax.axvspan(tp[ground][0], tp[-1], color="0.9", zorder=0)
         mark_touchdown(ax, record.meta.get("touchdown_time"), label=False)
         ax.grid(True, alpha=0.3)
-        legend_above(ax, ncol=3)
+        # the bias panel's long last entry goes on a line of its own
+        legend_above(ax, ncol=2 if ax is axes[3] else 3)
     for ax in axes[-2:]:
         ax.set_xlabel(xlabel)
     fig.suptitle("Time histories of flight data (shaded: on the ground; touchdown dashed)")
