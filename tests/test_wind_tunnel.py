@@ -90,6 +90,31 @@ def test_set_point_table_shape_is_accepted():
     assert d["Cma"].iloc[0] == pytest.approx(NOTES["Cma"], rel=0.02)
 
 
+
+def test_787_rudder_near_the_command_limit_with_the_yaw_damper_bypassed():
+    """The 787-8 clips its rudder command at 0.25 of the travel (0.0625 rad) and adds its yaw
+    damper (2 r) after that clip: the flown dr = -0.0598 rad at r = 0.0057 rad/s needs the
+    damper's help, so cancelling the damper by a command correction cannot reach it (the
+    natural-flight failure). With the damper bypassed the rudder sits where the condition puts
+    it and the coefficients are the XML's: Cn = ... - 0.15 r b/2V - 0.1 dr."""
+    from neurofuzzy.flight.aircraft import load_aircraft
+
+    b = load_aircraft("787-8").b
+    base = {"V": 75.0, "alpha": math.radians(4.0), "beta": math.radians(-2.0), "h": 150.0}
+    cond = pd.DataFrame([{**base, "r": r, "dr": dr} for r, dr in ((0.0057, -0.0598), (0.0, -0.0598), (0.0, 0.0),
+                                                                    (0.0057, -0.2))])
+    c = true_coefficients(cond, aircraft="787-8")
+    cn = c["Cn"].to_numpy()
+    assert cn[0] - cn[1] == pytest.approx(-0.15 * 0.0057 * b / (2 * 75.0), rel=1e-3)
+    assert cn[1] - cn[2] == pytest.approx(-0.1 * -0.0598, rel=1e-4)
+    # beyond the pilot command's limit, within the surface's travel of 0.25 rad
+    assert cn[3] - cn[0] == pytest.approx(-0.1 * (-0.2 + 0.0598), rel=1e-4)
+    d = true_derivatives(cond.iloc[[0]], aircraft="787-8")
+    assert d["Cndr"].iloc[0] == pytest.approx(-0.1, rel=1e-6)
+    assert d["Cnr"].iloc[0] == pytest.approx(-0.15, rel=1e-6)
+    with pytest.raises(ValueError, match="dr = 0.3000 rad is outside the surface range"):
+        true_coefficients(pd.DataFrame([{**base, "dr": 0.3}]), aircraft="787-8")
+
 # --- the 737-phenomena (configs/aircraft/737-phenomena.yaml): the added terms of its XML note ---
 
 PHENOMENA = "aircraft/737-phenomena.yaml"

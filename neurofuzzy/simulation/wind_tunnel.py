@@ -11,9 +11,16 @@ derivatives (notes/jsbsim-737.md, "How the true derivatives were obtained"):
 with alpha +-0.5 deg, beta +-1 deg, body rates +-0.02 rad/s (non-dimensional p b/2V, q cbar/2V,
 r b/2V) and surface commands +-0.05 of the normalised command, divided by the change in surface
 position actually obtained. Two corrections keep the derivatives purely aerodynamic: the yaw
-damper's rudder is cancelled (the rudder command is reset so the surface stays where the
-condition puts it) and the unsteady terms are removed, since alpha-dot and beta-dot are not
+damper is bypassed and the unsteady terms are removed, since alpha-dot and beta-dot are not
 zero right after ``run_ic()``:
+
+- the tunnel loads a copy of the model's XML whose rudder actuator (the ``aerosurface_scale``
+  with output ``fcs/rudder-pos-rad``) reads the rudder command itself, so the rudder sits
+  exactly where the condition puts it whatever the body rate and sideslip: the yaw damper and
+  the pilot command's limit before it (the 787-8 clips its command at a quarter of the
+  surface's travel and adds the damper after it, so a flown deflection near that limit is
+  reachable only with the damper's help, and cancelling the damper by a command correction
+  cannot reach it) take no part; the surface's own travel (the actuator's range) is checked;
 
 - a model with gate properties (the project's ``737-phenomena``: ``aero/alphadot-terms`` and
   ``aero/betadot-terms`` multiply all its alpha-dot and beta-dot terms, 1 in flight) is evaluated
@@ -33,14 +40,18 @@ inputs, so that an analysis can be run on the truth exactly as on the identified
 from __future__ import annotations
 
 import math
+import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import isa_temperature, speed_of_sound
-from neurofuzzy.simulation.jsbsim_root import SURFACE_POSITIONS, alpha_dot_moment, flap_settings, open_fdm, surface_gearing
+from neurofuzzy.simulation.jsbsim_root import (ROOT, SURFACE_POSITIONS, alpha_dot_moment, flap_settings, open_fdm,
+                                               surface_gearing)
 from neurofuzzy.flight.units import FOOT
 
 __all__ = [
@@ -94,11 +105,30 @@ class PerturbationSteps:
                 raise ValueError(f"PerturbationSteps.{name} must be positive, got {getattr(self, name)!r}")
 
 
+def _write_tunnel_model(model: str, folder: Path) -> None:
+    """Write ``folder/<model>/<model>.xml``: JSBSim's ``model`` with its rudder actuator reading
+    the rudder command directly (yaw damper and command limit bypassed, module docstring).
+
+    Raises ``ValueError`` when the model has no rudder ``aerosurface_scale`` or one with a
+    ``domain`` (the command would then not be the position over the gearing)."""
+    tree = ET.parse(ROOT / "aircraft" / model / f"{model}.xml")
+    actuators = [comp for comp in tree.getroot().iter("aerosurface_scale")
+                 if (comp.findtext("output") or "").strip() == SURFACE_POSITIONS["dr"]]
+    if len(actuators) != 1 or actuators[0].find("domain") is not None or actuators[0].find("input") is None:
+        raise ValueError(f"{model}.xml: the wind tunnel needs one aerosurface_scale with output "
+                         f"{SURFACE_POSITIONS['dr']}, an input and no domain; found {len(actuators)}")
+    actuators[0].find("input").text = _SURFACE_COMMANDS["dr"]
+    (folder / model).mkdir(parents=True)
+    tree.write(folder / model / f"{model}.xml")
+
+
 class _Tunnel:
     """One JSBSim instance evaluating the aerodynamic coefficients at set conditions."""
 
     def __init__(self, aircraft: Aircraft):
-        self.fdm = open_fdm(aircraft.jsbsim_model, 1.0 / 120.0)
+        with tempfile.TemporaryDirectory(prefix="wind-tunnel-") as folder:
+            _write_tunnel_model(aircraft.jsbsim_model, Path(folder))
+            self.fdm = open_fdm(aircraft.jsbsim_model, 1.0 / 120.0, aircraft_path=Path(folder))
         self.gearing = surface_gearing(aircraft.jsbsim_model)
         self.aircraft, self.alpha_dot_moment = aircraft, alpha_dot_moment(aircraft.jsbsim_model)
         fdm = self.fdm
@@ -131,10 +161,7 @@ class _Tunnel:
         fdm["ic/p-rad_sec"], fdm["ic/q-rad_sec"], fdm["ic/r-rad_sec"] = c["p"], c["q"], c["r"]
         fdm["fcs/elevator-cmd-norm"] = c["de_cmd"]
         fdm["fcs/aileron-cmd-norm"] = c["da_cmd"]
-        fdm["fcs/rudder-cmd-norm"] = c["dr_cmd"]
-        fdm.run_ic()
-        # cancel the yaw damper: rudder command minus the damper's contribution, evaluate again
-        fdm["fcs/rudder-cmd-norm"] = c["dr_cmd"] - fdm["fcs/yaw-damper-final"]
+        fdm["fcs/rudder-cmd-norm"] = c["dr_cmd"]  # the rudder position over the gearing (no yaw damper)
         fdm.run_ic()
         qs = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"]
         b, cbar = fdm["metrics/bw-ft"], fdm["metrics/cbarw-ft"]
@@ -273,6 +300,10 @@ def true_coefficients(conditions: pd.DataFrame, *, aircraft: Aircraft | str | No
 def _base_condition(tunnel: _Tunnel, row: dict, i: int) -> tuple[dict, np.ndarray, dict]:
     """The condition of row ``i`` as surface commands, its coefficients ``(6,)`` and state."""
     g = tunnel.gearing
+    for key in ("de", "da", "dr"):
+        if abs(row[key]) > g[key]:
+            raise ValueError(f"conditions: row {i}: {key} = {row[key]:.4f} rad is outside the surface range "
+                             f"+-{g[key]:.4f} rad")
     # pitch attitude = the condition's alpha (zero path angle), kept when alpha is perturbed, so
     # that the perturbations do not move the aero reference point's height (ground effect)
     base = {**row, "theta": row["alpha"],

@@ -104,9 +104,11 @@ def alpha_dot_moment(model: str) -> str:
     raise ValueError(f"{model}.xml: no PITCH-axis function of {_ALPHA_DOT}")
 
 
-def open_fdm(model: str, dt: float) -> jsbsim.FGFDMExec:
+def open_fdm(model: str, dt: float, *, aircraft_path: Path | None = None) -> jsbsim.FGFDMExec:
     """A quiet ``FGFDMExec`` on :data:`ROOT` with ``model`` loaded, time step ``dt`` [s], the
-    fuel frozen (constant mass and CG) and JSBSim's own turbulence off.
+    fuel frozen (constant mass and CG) and JSBSim's own turbulence off. ``aircraft_path``: a
+    folder holding ``<model>/<model>.xml`` to load instead of :data:`ROOT`'s (a derived copy,
+    such as the wind tunnel's; engines still from :data:`ROOT`).
 
     Raises ``ValueError`` naming the model and the folder when ``aircraft/<model>/<model>.xml``
     is not there.
@@ -117,8 +119,12 @@ def open_fdm(model: str, dt: float) -> jsbsim.FGFDMExec:
     fdm = jsbsim.FGFDMExec(str(ROOT))
     fdm.set_debug_level(0)
     fdm.disable_output()
-    if not fdm.load_model(model):
-        raise ValueError(f"JSBSim could not load model {model!r} from {ROOT}")
+    if aircraft_path is None:
+        loaded = fdm.load_model(model)
+    else:
+        loaded = fdm.load_model_with_paths(model, str(aircraft_path), str(ROOT / "engine"), str(ROOT / "systems"))
+    if not loaded:
+        raise ValueError(f"JSBSim could not load model {model!r} from {aircraft_path or ROOT}")
     fdm.set_dt(dt)
     # constant mass, CG and inertia (the values of the aircraft config): no fuel burn over a
     # landing of a few minutes, so the aircraft constants and the true derivatives about the CG
