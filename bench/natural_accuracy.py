@@ -139,16 +139,50 @@ def _spline_reference(record, times: np.ndarray, truth: pd.DataFrame) -> dict[st
     return {c: _r2(final[c], truth_at[c]) for c in ANGULAR_ACCELERATIONS}
 
 
-def _flight(seed: int, stages: str, options: dict, keep: Path | None) -> dict:
+def _flight(seed: int, stages: str, options: dict, keep: Path | None, verdicts: Path | None) -> dict:
     """Every measure of one flight (a worker process); its files go under ``keep`` or a temporary
-    folder removed afterwards."""
-    if keep is not None:
-        return _measure(seed, stages, options, Path(keep))
-    with tempfile.TemporaryDirectory(prefix="natural-") as folder:
-        return _measure(seed, stages, options, Path(folder))
+    folder removed afterwards; its Table-4 verdicts with the truth to ``verdicts/<seed>.csv``."""
+    try:
+        if keep is not None:
+            row = _measure(seed, stages, options, Path(keep), verdicts)
+        else:
+            with tempfile.TemporaryDirectory(prefix="natural-") as folder:
+                row = _measure(seed, stages, options, Path(folder), verdicts)
+    except Exception as exc:  # one flight's failure is a row of the table, not the end of the run
+        row = {"seed": seed, "error": f"{type(exc).__name__}: {exc}"}
+    if verdicts is not None:
+        pd.DataFrame([row]).to_csv(Path(verdicts) / f"row-{seed}.csv", index=False)
+    return row
 
 
-def _measure(seed: int, stages: str, options: dict, keep: Path) -> dict:
+def _score_verdicts(t4: pd.DataFrame) -> dict:
+    """Identified set points, those outside 15 % of the truth, targeted ones identified."""
+    t4 = t4[np.isfinite(t4["truth"]) & (t4["truth"] != 0)]
+    error = (t4["estimate"] - t4["truth"]).abs() / t4["truth"].abs()
+    identified = t4["identifiable"].astype(bool)
+    targeted = t4["derivative"].isin(TARGETED)
+    return {"identified": int(identified.sum()), "identified >15%": int((identified & (error > 0.15)).sum()),
+            "targeted": int(targeted.sum()), "targeted identified": int((targeted & identified).sum())}
+
+
+def rescore(folder: Path, config) -> pd.DataFrame:
+    """The Table-4 scores of saved verdict frames (``--verdicts``) under another
+    ``IdentifiabilityConfig`` (the rule of :func:`neurofuzzy.analysis.ensemble.identifiable` on
+    the saved band, excitation, support, disagreement and variance inflation)."""
+    from neurofuzzy.analysis.ensemble import identifiable
+
+    rows = []
+    for path in sorted(folder.glob("[0-9]*.csv")):
+        t4 = pd.read_csv(path, keep_default_na=False, na_values=[""])
+        flag, reason = identifiable(t4["estimate"], t4["lower"], t4["upper"], t4["excitation"], config,
+                                    extrapolated=t4["outside"].astype(str).str.len().to_numpy() > 0,
+                                    support=t4["support"].to_numpy(), disagreement=t4["disagreement"].to_numpy(),
+                                    variance_inflation=t4["variance_inflation"].to_numpy())
+        rows.append({"seed": int(path.stem), **_score_verdicts(t4.assign(identifiable=flag, reason=reason))})
+    return pd.DataFrame(rows)
+
+
+def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path | None = None) -> dict:
     import torch
 
     torch.set_num_threads(1)
@@ -210,19 +244,13 @@ def _measure(seed: int, stages: str, options: dict, keep: Path) -> dict:
     row.update({f"R2 {c}": scores[c] for c in COEFFICIENTS})
     if stages == "all":
         table3 = result.models.table3
+        row.update({f"R2val {r.coefficient} {r.model}": float(r.r2_val) for r in table3.itertuples()})
         row["models R2val>=0.95"] = int((table3["r2_val"] >= 0.95).sum())
         row["models"] = len(table3)
-        t4 = result.analysis.table4.merge(
-            result.analysis.identifiability[["derivative", "condition", "model", "identifiable"]],
-            on=["derivative", "condition", "model"])
-        t4 = t4[np.isfinite(t4["truth"]) & (t4["truth"] != 0)]
-        error = (t4["estimate"] - t4["truth"]).abs() / t4["truth"].abs()
-        identified = t4["identifiable"].astype(bool)
-        row["identified"] = int(identified.sum())
-        row["identified >15%"] = int((identified & (error > 0.15)).sum())
-        targeted = t4["derivative"].isin(TARGETED)
-        row["targeted"] = int(targeted.sum())
-        row["targeted identified"] = int((targeted & identified).sum())
+        t4 = result.analysis.identifiability  # Table 4 (with the truth) and the verdicts
+        if verdicts is not None:
+            t4.to_csv(Path(verdicts) / f"{seed}.csv", index=False)
+        row.update(_score_verdicts(t4))
     return row
 
 
@@ -233,7 +261,7 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Median and the value 90 % of the flights meet, per measure."""
     out = []
     for column in rows.columns:
-        if column in ("seed", "aircraft", "story", "turbulence") or not np.issubdtype(rows[column].dtype, np.number):
+        if column in ("seed", "aircraft", "story", "turbulence", "error") or not np.issubdtype(rows[column].dtype, np.number):
             continue
         values = rows[column].to_numpy(dtype=float)
         higher = column.startswith(_HIGHER_IS_BETTER)
@@ -252,14 +280,33 @@ def main(argv=None) -> int:
     parser.add_argument("--set", nargs="*", default=[], metavar="OPTION=VALUE", help="CompatOptions for every flight")
     parser.add_argument("--keep", type=Path, default=None, help="keep the FDR files and run folders here")
     parser.add_argument("--csv", type=Path, default=None, help="write the per-flight rows here")
+    parser.add_argument("--verdicts", type=Path, default=None,
+                        help="write each flight's Table-4 verdicts with the truth here (<seed>.csv)")
+    parser.add_argument("--rescore", type=Path, default=None, metavar="FOLDER",
+                        help="no flights: score the verdicts saved in FOLDER under --identifiability")
+    parser.add_argument("--identifiability", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="IdentifiabilityConfig for --rescore (default the code's)")
     args = parser.parse_args(argv)
+    if args.rescore is not None:
+        from neurofuzzy.analysis.ensemble import IdentifiabilityConfig
+
+        config = IdentifiabilityConfig(**{k: float(v) for k, v in (item.split("=", 1) for item in args.identifiability)})
+        scores = rescore(args.rescore, config)
+        print(scores.to_string(index=False))
+        total = scores.sum()
+        print(f"\n{config}\nidentified {total['identified']}, of them outside 15 %: {total['identified >15%']} "
+              f"({total['identified >15%'] / max(total['identified'], 1):.0%}); targeted identified "
+              f"{total['targeted identified']} / {total['targeted']}")
+        return 0
+    if args.verdicts is not None:
+        args.verdicts.mkdir(parents=True, exist_ok=True)
     seeds = args.seeds or (TUNING_SEEDS if args.tuning else BENCH_SEEDS)
     options = {k: _parse_value(v) for k, v in (item.split("=", 1) for item in args.set)}
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = pd.DataFrame(list(pool.map(_flight, seeds, [args.stages] * len(seeds), [options] * len(seeds),
-                                          [args.keep] * len(seeds))))
+                                          [args.keep] * len(seeds), [args.verdicts] * len(seeds))))
     if args.csv is not None:
         rows.to_csv(args.csv, index=False)
     with pd.option_context("display.width", 250, "display.max_columns", 60, "display.float_format", "{:.3g}".format):

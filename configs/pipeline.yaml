@@ -136,7 +136,7 @@ analysis:
     coefficients: [Cy, Cn]
     n_points: 72
   identifiability: {max_relative_width: 0.5, min_excitation: 3.0, min_support: 10, support_steps: 2.0,
-                    max_model_disagreement: 0.1}
+                    max_model_disagreement: 0.1, max_variance_inflation: .inf}
   title: ''                      # empty: from the flight (aircraft, landing or climb, windshear or not)
   r2_target: 0.95                # held-out R^2 a model must reach (the paper's)
 

@@ -324,10 +324,15 @@ def test_identifiability_rule_and_table():
     assert (out["outside"] == "").all()
     assert out["support"].isna().all()
     # training rows cover alpha 0-6 deg only: the 10 deg set point has no support there
-    training = pd.DataFrame({"alpha": np.linspace(0.0, 6.0, 200) * DEG, "q": 0.0})
+    rng = np.random.default_rng(0)
+    training = pd.DataFrame({"alpha": np.linspace(0.0, 6.0, 200) * DEG, "q": 0.0,
+                             "alpha_dot": rng.normal(0.0, 0.02, 200), "de": rng.normal(0.0, 0.05, 200),
+                             "mach": rng.uniform(0.2, 0.22, 200)})
     out = identifiability(table, models, conditions=sp, training=training)
     cma = out[out.derivative == "Cma"]
     assert cma["reason"].tolist() == ["identified", "identified", "sparse data"]
+    # independent inputs: alpha's variance inflation near 0 and 5 deg is about 1 (not inflated)
+    assert cma["variance_inflation"].iloc[:2].between(1.0, 1.3).all()
     assert cma["support"].iloc[1] == float(np.sum(np.abs(training["alpha"] - 5 * DEG) <= 2 * DEG))
     with pytest.raises(ValueError, match="need the set-point conditions"):
         identifiability(table, models, training=training)
@@ -339,6 +344,39 @@ def test_identifiability_rule_and_table():
     out = identifiability(table, models, conditions=sp)
     assert out["reason"].tolist() == ["identified", "identified", "extrapolated"]
     assert out["outside"].tolist() == ["", "", "alpha"]
+
+
+def test_confounded_inputs_are_not_identified():
+    """A natural flight's elevator follows alpha (no doublets): the variance inflation of the
+    perturbed input near the set point, 1 / (1 - rho^2) with one other varying input, flags it."""
+    flag, reason = identifiable([1.0, 1.0], [0.9, 0.9], [1.1, 1.1], 10.0,
+                                IdentifiabilityConfig(0.5, 3.0, max_variance_inflation=5.0),
+                                variance_inflation=[2.0, 50.0])
+    assert reason.tolist() == ["identified", "inputs confounded"]
+    model = Analytic(["alpha", "alpha_dot", "q", "de", "mach"], lambda c: -1.0 * c["alpha"] - 1.1 * c["de"],
+                     {"alpha": (0.0, 0.2), "alpha_dot": (-0.1, 0.1), "q": (-0.01, 0.01), "de": (-0.1, 0.1),
+                      "mach": (0.1, 0.3)})
+    models = {"FLM": {"Cm": ModelEnsemble([model, model])}}
+    sp = set_point_conditions(flight())
+    table = set_point_table(models, sp, ["Cma", "Cmde"], b=B_SPAN, cbar=CBAR)
+    rng = np.random.default_rng(1)
+    alpha = np.linspace(0.0, 12.0, 2000) * DEG
+    de = -0.5 * alpha + rng.normal(0.0, 0.1 * DEG, alpha.size)  # the elevator tracks alpha
+    training = pd.DataFrame({"alpha": alpha, "de": de, "q": 0.0, "alpha_dot": 0.0, "mach": 0.21})
+    config = IdentifiabilityConfig(0.5, 3.0, max_variance_inflation=10.0)
+    out = identifiability(table, models, conditions=sp, training=training, config=config)
+    near = np.abs(alpha - 5 * DEG) <= 2 * DEG  # the rows within 2 steps (1 deg) of alpha = 5 deg
+    rho = np.corrcoef(alpha[near], de[near])[0, 1]
+    at5 = out[out.condition == out.condition.iloc[1]].set_index("derivative")
+    assert at5.loc["Cma", "variance_inflation"] == pytest.approx(1.0 / (1.0 - rho ** 2), rel=1e-9)
+    assert at5.loc["Cmde", "variance_inflation"] == pytest.approx(1.0 / (1.0 - rho ** 2), rel=1e-9)
+    assert (at5["reason"] == "inputs confounded").all()
+    # the same rows with an independent elevator: identified
+    training["de"] = rng.normal(0.0, 2.0 * DEG, alpha.size)
+    out = identifiability(table, models, conditions=sp, training=training, config=config)
+    assert (out[out.condition == out.condition.iloc[1]]["reason"] == "identified").all()
+    with pytest.raises(ValueError, match="no column"):
+        identifiability(table, models, conditions=sp, training=training.drop(columns="mach"), config=config)
 
 
 def test_models_that_disagree_are_not_identified():

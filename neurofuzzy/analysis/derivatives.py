@@ -628,6 +628,37 @@ def _support(
     return float(near.sum())
 
 
+def _variance_inflation(
+    training: pd.DataFrame, point: Mapping[str, float], input_names: Sequence[str], perturbed: str, sweep: str,
+    deltas: Mapping[str, float] | None, config: IdentifiabilityConfig,
+) -> float:
+    """Variance inflation of ``perturbed`` among the model's other inputs in the training rows near
+    the condition (within ``config.support_steps`` perturbation steps in the swept angle):
+
+        VIF = 1 / (1 - R^2),  R^2 of the least-squares fit x_j ~ 1 + x_others over those rows
+
+    (inf where the others reproduce it, or the rows are too few to tell: no more than the
+    regressors). Inputs constant over the rows are left out (the intercept holds them)."""
+    missing = [name for name in input_names if name not in training.columns]
+    if missing:
+        raise ValueError(f"identifiability: the training rows have no column(s) {missing}")
+    step = _delta(sweep, (deltas or {}).get(sweep))
+    near = np.abs(training[sweep].to_numpy(dtype=np.float64) - point[sweep]) <= config.support_steps * step
+    local = training.loc[near, list(input_names)].to_numpy(dtype=np.float64)  # (n, k)
+    if len(local) <= local.shape[1]:
+        return math.inf
+    j = list(input_names).index(perturbed)
+    x = local[:, j] - local[:, j].mean()  # (n,)
+    others = np.delete(local, j, axis=1)
+    others = others[:, others.std(axis=0) > 0]  # (n, k')
+    z = np.column_stack([np.ones(len(local)), others - others.mean(axis=0)])  # (n, 1 + k')
+    if not np.any(x):
+        return math.inf
+    residual = x - z @ np.linalg.lstsq(z, x, rcond=None)[0]
+    # VIF = var(x) / var(residual) = 1 / (1 - R^2)
+    return float(x @ x / (residual @ residual)) if np.any(residual) else math.inf
+
+
 def identifiability(
     table: pd.DataFrame,
     models: Mapping[str, Mapping[str, AeroModel | ModelEnsemble]],
@@ -664,7 +695,7 @@ def identifiability(
         if "condition" not in conditions.columns:
             raise ValueError("identifiability: conditions lack the column 'condition'; use set_point_conditions")
         by_label = {label: row for label, (_, row) in zip(conditions["condition"], conditions.iterrows())}
-    ratios, outside, support = [], [], []
+    ratios, outside, support, inflation = [], [], [], []
     for _, row in table.iterrows():
         if row["model"] not in models:
             raise ValueError(f"identifiability: no models for label {row['model']!r} (given {sorted(models)})")
@@ -678,14 +709,20 @@ def identifiability(
         else:
             point = by_label[row["condition"]].drop(["condition", "sweep"]).to_dict()
             outside.append(";".join(outside_envelope(model, {k: [v] for k, v in point.items()})[0]))
-        support.append(np.nan if training is None else
-                       _support(training, point, (spec.input, by_label[row["condition"]]["sweep"]), deltas, config))
+        if training is None:
+            support.append(np.nan)
+            inflation.append(np.nan)
+        else:
+            sweep = by_label[row["condition"]]["sweep"]
+            support.append(_support(training, point, (spec.input, sweep), deltas, config))
+            inflation.append(_variance_inflation(training, point, model.input_names, spec.input, sweep, deltas, config))
     out = table.copy()
     out["excitation"] = np.asarray(ratios, dtype=np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
         out["relative_width"] = (out["upper"] - out["lower"]) / out["estimate"].abs()
     out["outside"] = outside
     out["support"] = np.asarray(support, dtype=np.float64)
+    out["variance_inflation"] = np.asarray(inflation, dtype=np.float64)
     # spread of the model kinds' estimates at the same derivative and condition
     estimates = out.groupby(["derivative", "condition"])["estimate"]
     spread = estimates.transform("max") - estimates.transform("min")
@@ -695,7 +732,8 @@ def identifiability(
     flag, reason = identifiable(out["estimate"], out["lower"], out["upper"], out["excitation"], config,
                                 extrapolated=np.asarray([bool(o) for o in outside]),
                                 support=None if training is None else out["support"].to_numpy(),
-                                disagreement=out["disagreement"].to_numpy())
+                                disagreement=out["disagreement"].to_numpy(),
+                                variance_inflation=None if training is None else out["variance_inflation"].to_numpy())
     out["identifiable"] = flag
     out["reason"] = reason
     return out

@@ -26,6 +26,7 @@ one smaller than the tolerance: the FFNN's Cmde at alpha = 0 (20 % off, 8 % from
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -105,6 +106,8 @@ class IdentifiabilityConfig:
     ``support_steps`` perturbation steps in the perturbed input and in the swept angle.
     ``max_model_disagreement``: where several model kinds estimate the derivative at the
     condition, their spread ``max - min`` at most this fraction of the mean ``|estimate|``.
+    ``max_variance_inflation``: the variance inflation of the perturbed input among the model's
+    other inputs, over the training rows near the condition in the swept angle, at most this.
     """
 
     max_relative_width: float = 0.5
@@ -112,10 +115,11 @@ class IdentifiabilityConfig:
     min_support: int = 10
     support_steps: float = 2.0
     max_model_disagreement: float = 0.1
+    max_variance_inflation: float = math.inf
 
     def __post_init__(self) -> None:
         for key in ("max_relative_width", "min_excitation", "min_support", "support_steps",
-                    "max_model_disagreement"):
+                    "max_model_disagreement", "max_variance_inflation"):
             if not getattr(self, key) > 0:
                 raise ValueError(f"IdentifiabilityConfig: {key} must be positive, got {getattr(self, key)!r}")
 
@@ -130,16 +134,18 @@ def identifiable(
     extrapolated: np.ndarray | None = None,
     support: np.ndarray | None = None,
     disagreement: np.ndarray | None = None,
+    variance_inflation: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The identifiability rule, element-wise over ``(B,)`` arrays.
 
     ``extrapolated`` (bool ``(B,)``, optional) marks conditions outside the training envelope;
     ``support`` (``(B,)``, optional) counts the training rows near each condition;
     ``disagreement`` (``(B,)``, optional) is the relative spread of the model kinds' estimates
-    (NaN: a single kind, no check). Returns ``(flag (B,) bool, reason (B,) str)`` with reasons, in
-    this order of precedence, ``"no ensemble"`` (NaN band), ``"extrapolated"``, ``"sparse
-    data"``, ``"input not excited"``, ``"band too wide"``, ``"models disagree"`` and
-    ``"identified"``.
+    (NaN: a single kind, no check); ``variance_inflation`` (``(B,)``, optional) that of the
+    perturbed input near the condition. Returns ``(flag (B,) bool, reason (B,) str)`` with
+    reasons, in this order of precedence, ``"no ensemble"`` (NaN band), ``"extrapolated"``,
+    ``"sparse data"``, ``"input not excited"``, ``"inputs confounded"``, ``"band too wide"``,
+    ``"models disagree"`` and ``"identified"``.
     """
     config = config or IdentifiabilityConfig()
     estimate, lower, upper = (np.asarray(a, dtype=np.float64) for a in (estimate, lower, upper))
@@ -153,9 +159,12 @@ def identifiable(
         too_wide = ~((upper - lower) <= config.max_relative_width * np.abs(estimate))
         disagree = (np.zeros(estimate.shape, dtype=bool) if disagreement is None
                     else np.asarray(disagreement, dtype=np.float64) > config.max_model_disagreement)
+        confounded = (np.zeros(estimate.shape, dtype=bool) if variance_inflation is None
+                      else ~(np.asarray(variance_inflation, dtype=np.float64) <= config.max_variance_inflation))
     reason = np.select(
-        [no_band, outside, sparse, not_excited, too_wide, disagree],
-        ["no ensemble", "extrapolated", "sparse data", "input not excited", "band too wide", "models disagree"],
+        [no_band, outside, sparse, not_excited, confounded, too_wide, disagree],
+        ["no ensemble", "extrapolated", "sparse data", "input not excited", "inputs confounded", "band too wide",
+         "models disagree"],
         default="identified",
     )
     return reason == "identified", reason
