@@ -9,8 +9,9 @@ several budgets (iterations, epochs, structure); every budget is fitted once col
 call in its process, imports excluded, first-call costs such as kernel warm-up included) and then
 ``R`` times warm (once when the cold fit took over 5 s); the tables give the warm median and spread (min-max) of the fit seconds and,
 per RMSE level, the fastest budget that reaches it ("time to level": the peer's own plateau and
-best settings are among its budgets). CPU seconds of the fitting process are printed beside the
-wall seconds: on a shared machine the wall time also measures the other jobs.
+best settings are among its budgets), once by wall and once by CPU seconds of the fitting
+process: on a shared machine the wall time also measures the other jobs, and the load changes
+between the rows (the peers run after this project's rows), so the CPU table is the fairer one.
 
 Peers run in ``bench/.venv-peers`` (``--setup`` prints the commands), one subprocess per budget:
 scikit-learn ``MLPRegressor`` (16-16 tanh with L-BFGS, its documented choice for small data; and
@@ -257,9 +258,10 @@ def _median(values):
     return float(np.median(values))
 
 
-def _time_to(rows: list[dict], method: str, level: float):
-    """Fastest warm median among the budgets of ``method`` whose RMSE reaches ``level``."""
-    times = [_median(r["walls"]) for r in rows if r["method"] == method and "error" not in r
+def _time_to(rows: list[dict], method: str, level: float, clock: str = "walls"):
+    """Fastest warm median (``clock``: ``"walls"`` or ``"cpus"``) among the budgets of ``method``
+    whose RMSE reaches ``level``."""
+    times = [_median(r[clock]) for r in rows if r["method"] == method and "error" not in r
              and r["rmse"] <= level]
     return min(times) if times else None
 
@@ -278,13 +280,14 @@ def _tables(rows: list[dict]) -> str:
         lines.append(f"{r['method'][:45]:<46}{budget:>8}{r['rmse']:>11.5f}{r['cold']:>9.3f}{spread:>27}"
                      f"{_median(r['cpus']):>8.3f}")
     methods = list(dict.fromkeys(r["method"] for r in rows))
-    lines += ["", "Time to reach each test RMSE level (warm median seconds of the fastest budget that "
-              "reaches it; '-': no budget does)"]
-    head = f"{'method':<46}" + "".join(f"{'<= ' + str(level):>11}" for level in LEVELS)
-    lines += [head, "-" * len(head)]
-    for method in methods:
-        cells = [_time_to(rows, method, level) for level in LEVELS]
-        lines.append(f"{method[:45]:<46}" + "".join(f"{'-' if c is None else f'{c:.4f}':>11}" for c in cells))
+    for clock, words in (("walls", "wall"), ("cpus", "CPU")):
+        lines += ["", f"Time to reach each test RMSE level (warm median {words} seconds of the fastest "
+                  "budget that reaches it; '-': no budget does)"]
+        head = f"{'method':<46}" + "".join(f"{'<= ' + str(level):>11}" for level in LEVELS)
+        lines += [head, "-" * len(head)]
+        for method in methods:
+            cells = [_time_to(rows, method, level, clock) for level in LEVELS]
+            lines.append(f"{method[:45]:<46}" + "".join(f"{'-' if c is None else f'{c:.4f}':>11}" for c in cells))
     return "\n".join(lines)
 
 
@@ -299,31 +302,33 @@ def _verdict(rows: list[dict]) -> str:
     ]
     peers = sorted({r["method"] for r in rows if r.get("peer")})
     ours = "FLM StructureSearch() defaults"
-    for level in LEVELS:
-        mine = _time_to(rows, ours, level)
-        best = [(t, m) for m in peers if (t := _time_to(rows, m, level)) is not None]
-        if mine is None:
-            continue
-        if not best:
-            lines.append(f"RMSE <= {level}: the search {mine:.3f} s; no peer reaches it")
-            continue
-        t, m = min(best)
-        lines.append(f"RMSE <= {level}: the search {mine:.3f} s, fastest peer {m} {t:.3f} s: "
-                     f"{t / mine:.1f}x (target >= {SPEEDUP_TARGET:.0f}x: "
-                     f"{'met' if t / mine >= SPEEDUP_TARGET else 'NOT met'})")
     flm = sorted({r["method"] for r in rows if r["method"].startswith("FLM")})
-    for level in LEVELS:
-        mine = [(t, m) for m in flm if (t := _time_to(rows, m, level)) is not None]
-        best = [(t, m) for m in peers if (t := _time_to(rows, m, level)) is not None]
-        if mine and best:
-            (t_mine, m_mine), (t, m) = min(mine), min(best)
-            lines.append(f"RMSE <= {level}: fastest FLM row ({m_mine}) {t_mine:.4f} s, fastest peer "
-                         f"{t:.3f} s: {t / t_mine:.1f}x")
     mlp = "sklearn MLPRegressor 16-16 tanh lbfgs"
-    mine, theirs = _time_to(rows, FFNN_VARPRO, 0.003), _time_to(rows, mlp, 0.003)
-    if mine is not None and theirs is not None:
-        lines.append(f"FFNN RMSE <= 0.003: varpro {mine:.3f} s, MLPRegressor {theirs:.3f} s "
-                     f"({'met' if mine <= theirs else 'NOT met'}: at most MLPRegressor's time)")
+    for clock, words in (("walls", "wall"), ("cpus", "CPU")):
+        lines.append(f"-- by warm median {words} seconds")
+        for level in LEVELS:
+            mine = _time_to(rows, ours, level, clock)
+            best = [(t, m) for m in peers if (t := _time_to(rows, m, level, clock)) is not None]
+            if mine is None:
+                continue
+            if not best:
+                lines.append(f"RMSE <= {level}: the search {mine:.3f} s; no peer reaches it")
+                continue
+            t, m = min(best)
+            lines.append(f"RMSE <= {level}: the search {mine:.3f} s, fastest peer {m} {t:.3f} s: "
+                         f"{t / mine:.1f}x (target >= {SPEEDUP_TARGET:.0f}x: "
+                         f"{'met' if t / mine >= SPEEDUP_TARGET else 'NOT met'})")
+        for level in LEVELS:
+            mine = [(t, m) for m in flm if (t := _time_to(rows, m, level, clock)) is not None]
+            best = [(t, m) for m in peers if (t := _time_to(rows, m, level, clock)) is not None]
+            if mine and best:
+                (t_mine, m_mine), (t, m) = min(mine), min(best)
+                lines.append(f"RMSE <= {level}: fastest FLM row ({m_mine}) {t_mine:.4f} s, fastest peer "
+                             f"{t:.3f} s: {t / t_mine:.1f}x")
+        mine, theirs = _time_to(rows, FFNN_VARPRO, 0.003, clock), _time_to(rows, mlp, 0.003, clock)
+        if mine is not None and theirs is not None:
+            lines.append(f"FFNN RMSE <= 0.003: varpro {mine:.3f} s, MLPRegressor {theirs:.3f} s "
+                         f"({'met' if mine <= theirs else 'NOT met'}: at most MLPRegressor's time)")
     return "\n".join(lines)
 
 
