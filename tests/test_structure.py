@@ -356,3 +356,19 @@ def test_trainer_refits_with_the_resolved_score_and_ridge(tmp_path, monkeypatch)
     assert ridges == [result.structure.ridge]
     assert result.metrics["r2_val"] == result.structure.r2_val
     assert result.model.x_min.tolist() == pytest.approx(table[["a", "b"]].min().tolist())
+
+
+@pytest.mark.parametrize(("structure_section", "message"), [
+    ({"min_rel_gain": 1.0}, r"^structure\.min_rel_gain: expected a fraction in \[0, 1\), got 1\.0"),
+    ({"look_ahead": 0}, r"^structure\.look_ahead: expected a positive integer, got 0"),
+    ({"n_folds": 0}, r"^structure\.n_folds: expected a positive integer, got 0"),
+    ({"gap": -1}, r"^structure\.gap: expected a number >= 0, got -1"),
+    ({"target_r2": 1.5}, r"^structure\.target_r2: expected an R\^2 <= 1 or null, got 1\.5"),
+    ({"score": "loo"}, r"^structure\.score: expected one of"),
+])
+def test_trainer_structure_section_errors_name_the_key(structure_section, message):
+    from neurofuzzy.trainer.config import ConfigError, load_config
+
+    raw = {"data": {"train": "x.csv", "inputs": ["a"], "target": "y"}, "structure": structure_section}
+    with pytest.raises(ConfigError, match=message):
+        load_config(raw)
