@@ -115,6 +115,18 @@ def test_787_rudder_near_the_command_limit_with_the_yaw_damper_bypassed():
     with pytest.raises(ValueError, match="dr = 0.3000 rad is outside the surface range"):
         true_coefficients(pd.DataFrame([{**base, "dr": 0.3}]), aircraft="787-8")
 
+
+def test_flap_detent_at_the_table_end_within_rounding():
+    """A 40-deg detent read back through a normalised position comes within rounding of the
+    table's end (natural flight 2003); farther out is an error."""
+    base = {"V": 70.0, "alpha": 0.05, "beta": 0.0, "h": 100.0}
+    at_end = true_coefficients(pd.DataFrame([{**base, "df": math.radians(40.0)}]))
+    rounded = true_coefficients(pd.DataFrame([{**base, "df": math.radians(40.0) + 5e-7}]))
+    assert rounded["CN"].iloc[0] == at_end["CN"].iloc[0]
+    with pytest.raises(ValueError, match="outside 737's flap_table"):
+        true_coefficients(pd.DataFrame([{**base, "df": math.radians(40.1)}]))
+
+
 # --- the 737-phenomena (configs/aircraft/737-phenomena.yaml): the added terms of its XML note ---
 
 PHENOMENA = "aircraft/737-phenomena.yaml"

@@ -65,6 +65,7 @@ __all__ = [
 
 _SURFACE_COMMANDS = {"de": "fcs/elevator-cmd-norm", "da": "fcs/aileron-cmd-norm", "dr": "fcs/rudder-cmd-norm"}
 _COEFFS = ("Cx", "Cy", "CN", "Cl", "Cm", "Cn")
+_FLAP_ROUNDING = 1e-6  # rad
 #: gate property of each unsteady rate (models that have them; 1 in flight)
 _GATES = {"alpha_dot": "aero/alphadot-terms", "beta_dot": "aero/betadot-terms"}
 #: the body rate offset where a gate's rate is zero after run_ic (w-dot = q u, v-dot = -r u)
@@ -231,6 +232,13 @@ def _prepare(conditions: pd.DataFrame, aircraft: Aircraft) -> pd.DataFrame:
             )
     if np.any(out["V"].to_numpy() <= 0):
         raise ValueError("conditions: V (or mach) must be positive")
+    # a recorded detent at the table's end comes back through the normalised position and its
+    # lookup within rounding (1e-6 rad) of the end: it is the end (farther out still raises)
+    angles = np.asarray(aircraft.flap_table[1], dtype=float)
+    df = out["df"].to_numpy()
+    for end in (angles[0], angles[-1]):
+        df = np.where(np.abs(df - end) <= _FLAP_ROUNDING, end, df)
+    out["df"] = df
     return out
 
 
