@@ -92,7 +92,7 @@ def test_errors():
 
 
 @pytest.mark.parametrize("activation", ["tanh", "sigmoid", "relu", "softplus", "elu", "silu", "gelu"])
-def test_fit_ffnn_gradient_equals_finite_differences(activation):
+def test_varpro_objective_gradient_equals_finite_differences(activation):
     from neurofuzzy.ffnn import _Objective
 
     torch.manual_seed(0)
