@@ -102,8 +102,8 @@ class StructureConfig:
     rows, the validation blocks above), ``n_folds``/``gap: null`` take the folds and the gap
     rows from the table's size and autocorrelation, ``ridge: null`` chooses the ridge by
     held-out score: the defaults need no tuning (``neurofuzzy.structure`` docstring). After a
-    search the run refits and reports with what the search resolved (its score and ridge:
-    ``structure.json`` and the run's metrics name them).
+    search the run fits and reports with what the search resolved (``RunResult.structure``:
+    its ``score``, ``ridge``, ``n_folds`` and ``gap``): all rows after ``cv``.
     """
 
     enabled: bool = True
@@ -128,12 +128,13 @@ class FitConfig:
     squares alternating with gradient steps on learnable peaks. ``adam``, ``lbfgs``, ``lm``
     (Levenberg-Marquardt): iterative, for either model. ``varpro`` (the FFNN's default, CPU):
     L-BFGS on the hidden weights with the output layer solved by least squares at every step
-    (``neurofuzzy.ffnn``), the fastest FFNN fit measured (``bench/README.md``, issue 15). ``checkpoint_every`` writes
-    ``checkpoint.pt`` into the run folder for ``--resume`` (iterative methods; ``hybrid`` has
-    no checkpoints). ``ridge``: of the least-squares solves of a fixed structure (after a
-    structure search, ``lstsq`` keeps the search's fit and ``hybrid`` takes the search's ridge).
-    ``lr``: ``None`` takes the method's default. ``stop_after`` interrupts the fit
-    after that many iterations as if the process had been killed (for testing resume).
+    (``neurofuzzy.ffnn``), the fastest FFNN fit measured (``bench/README.md``, issue 15).
+    ``checkpoint_every`` writes ``checkpoint.pt`` into the run folder for ``--resume``
+    (iterative methods; ``hybrid`` has no checkpoints). ``ridge``: of the least-squares solves
+    of a fixed structure (after a structure search, ``lstsq`` keeps the search's fit and
+    ``hybrid`` takes the search's ridge). ``lr``: ``None`` takes the method's default.
+    ``stop_after`` interrupts the fit after that many iterations as if the process had been
+    killed (for testing resume).
     """
 
     method: Union[FitMethod, None] = None
