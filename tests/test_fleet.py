@@ -299,6 +299,8 @@ def test_the_fleet_scenarios_are_seeded_with_a_few_microbursts():
     fleet = fleet_scenarios(16, seed=3)
     kinds = [f.story["kind"] for f in fleet]
     assert kinds.count("microburst") == 2
+    # a mix of aircraft types among the normal flights (each type gets its own envelope)
+    assert {f.story["aircraft"] for f in fleet if f.story["kind"] == "normal"} == {"737", "787-8"}
     assert [f.story for f in fleet] == [f.story for f in fleet_scenarios(16, seed=3)]
     # flight k does not depend on the fleet size
     assert fleet_scenarios(6, seed=3)[0].story["seed"] == fleet[0].story["seed"]
@@ -335,6 +337,7 @@ def screened(fleet, tmp_path_factory):
 def test_the_screen_flags_exactly_the_microburst_flight(fleet, screened):
     _, stories = fleet
     assert len(stories) == 6 and (stories["kind"] == "microburst").sum() == 1
+    assert (stories["sink_rate_fps"] < 10.0).all(), stories[["flight", "sink_rate_fps"]]  # every flight lands
     burst = stories.loc[stories["kind"] == "microburst", "flight"].item()
     # the answer key agrees: only the microburst's true wind exceeds the threshold
     assert stories.loc[stories["truth_exceeds"], "flight"].tolist() == [burst]

@@ -4,12 +4,13 @@ Every flight is a member of the family of natural flights (:mod:`neurofuzzy.simu
 narrowed to what a quick fleet needs; flight k draws its family seed from
 ``numpy.random.default_rng([seed, k])``, so flight k is the same whatever N is:
 
-- *normal* flights (:data:`NORMAL`): the JSBSim 737 on a short final from 300-500 ft (about
-  30-45 s of flight) in calm air, a steady crosswind or a wind veering with height, with light
-  or moderate turbulence;
+- *normal* flights (:data:`NORMAL`): the JSBSim 737 or 787-8 on a short final from 300-500 ft
+  (about 30-45 s of flight) in calm air, a steady crosswind or a wind veering with height, with
+  light or moderate turbulence;
 - *microburst* flights (:data:`MICROBURST`; ``max(1, N // 8)`` of them, at seeded places in the
-  list): the 737 from 1000 ft (about 85 s) through an Oseguera-Bowles microburst of 24-30 kt
-  outflow under a light wind, light turbulence.
+  list): the 737 from 1000 ft (about 85 s) through an Oseguera-Bowles microburst of 18-24 kt
+  outflow under a light wind, light turbulence (stronger outflows, 24-30 kt, drive the
+  project's pilot into the ground at over 100 ft/s: no landing to screen).
 
 Each flight carries the family's recorder errors (biases, time skews, its own noise seed) and no
 identification inputs.
@@ -45,10 +46,10 @@ from neurofuzzy.simulation.simulate import Scenario, landing_summary, simulate
 __all__ = ["FleetFlight", "fleet_scenarios", "simulate_fleet", "NORMAL", "MICROBURST"]
 
 #: what the fleet's normal and microburst flights draw from the family
-NORMAL = FamilyOptions(aircraft=("737",), stories=("calm", "crosswind", "veering"), turbulence=("light", "moderate"),
+NORMAL = FamilyOptions(aircraft=("737", "787-8"), stories=("calm", "crosswind", "veering"), turbulence=("light", "moderate"),
                        start_height_ft=(300.0, 500.0), rollout_s=3.0)
 MICROBURST = FamilyOptions(aircraft=("737",), stories=("microburst",), turbulence=("light",),
-                           start_height_ft=(1000.0, 1000.0), microburst_outflow_kt=(24.0, 30.0), rollout_s=3.0)
+                           start_height_ft=(1000.0, 1000.0), microburst_outflow_kt=(18.0, 24.0), rollout_s=3.0)
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,7 @@ def simulate_fleet(n: int, out: str | Path, *, seed: int = 0, microbursts: int |
                  "truth_exceeds": truth_f > threshold}
         stories.append(story)
         manifest.append({"flight": flight.flight, "path": f"fdr/{flight.flight}.csv", "mapping": "neurofuzzy",
-                         "aircraft": "737", "runway_heading_deg": flight.scenario.runway.heading_deg,
+                         "aircraft": flight.story["aircraft"], "runway_heading_deg": flight.scenario.runway.heading_deg,
                          "field_elevation_ft": flight.scenario.runway.elevation_ft})
         if on_flight is not None:
             on_flight(story)
