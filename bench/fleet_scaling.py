@@ -9,7 +9,8 @@ Simulates the default 150-s approach (``crosswind_landing``) once and writes its
    (``--no-analyse`` skips it);
 3. the screen of a fleet of ``--flights`` copies of it on a ``LocalCluster`` of 1, then 2
    single-threaded workers (fresh output folders): throughput from the first submission to the
-   last result (the cluster's start is timed apart), the workers' peak resident memory, and the
+   last result (the cluster's start, which includes each worker's import of the pipeline, is
+   timed apart), the workers' peak resident memory, and the
    load average of the machine over the run (other processes share the cores);
 4. the projection to a 10,000-flight fleet: flights per hour per 100 cores from the CPU seconds
    per flight, and the hours 100 cores take.

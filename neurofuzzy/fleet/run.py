@@ -39,7 +39,8 @@ from tqdm.auto import tqdm
 from neurofuzzy.fleet.envelope import EnvelopeConfig, FleetEnvelope, fleet_envelope
 from neurofuzzy.fleet.manifest import FlightSpec
 from neurofuzzy.fleet.table import fleet_table, write_table
-from neurofuzzy.fleet.tasks import STAGES, FlightResult, config_digest, file_digest, flight_config, run_flight
+from neurofuzzy.fleet.tasks import (STAGES, FlightResult, config_digest, file_digest, flight_config, run_flight,
+                                    warm_worker)
 from neurofuzzy.pipeline.config import PipelineConfig
 
 __all__ = ["FleetRun", "run_fleet", "WORKER_ENV", "result_path", "load_results"]
@@ -117,11 +118,14 @@ def _cluster(scheduler: str | None, n_workers: int | None, dashboard_address: st
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        return Client(scheduler), None
-    n = n_workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, env=dict(WORKER_ENV),
-                           dashboard_address=dashboard_address, silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+        client, cluster = Client(scheduler), None
+    else:
+        n = n_workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, env=dict(WORKER_ENV),
+                               dashboard_address=dashboard_address, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    client.run(warm_worker)
+    return client, cluster
 
 
 def _envelope(out: Path, table: pd.DataFrame, config: EnvelopeConfig | None) -> tuple[FleetEnvelope, dict]:

@@ -43,7 +43,7 @@ from neurofuzzy.flight.units import DEG_PER_RAD, FOOT, KNOT
 from neurofuzzy.pipeline.config import PipelineConfig, config_to_dict
 
 __all__ = ["STAGES", "SCREEN_STAGES", "FlightResult", "flight_config", "config_digest", "file_digest",
-           "run_flight"]
+           "run_flight", "warm_worker"]
 
 #: The fleet stages: the cheap screen of every flight and the whole analyse.
 STAGES = ("screen", "analyse")
@@ -72,6 +72,13 @@ def flight_config(config: PipelineConfig, spec: FlightSpec) -> PipelineConfig:
     given = {k: getattr(spec, k) for k in ("mapping", "aircraft", "runway_heading_deg", "field_elevation_ft")
              if getattr(spec, k) is not None}
     return config.replace(record=replace(config.record, **given)) if given else config
+
+
+def warm_worker() -> None:
+    """Import what a flight's task runs (the pipeline's stages, torch, the models), once per worker
+    process at the cluster's start: the first task of each worker then costs what the others do,
+    and a worker that cannot import fails before any flight is given to it."""
+    import neurofuzzy.pipeline.stages  # noqa: F401  (the import is the point)
 
 
 def config_digest(config: PipelineConfig, stage: str) -> str:
