@@ -21,6 +21,12 @@ too) is 18-35 % off the simulator's derivative, and CNa at alpha = 0 and Cnr at 
 the FFNN is 13-14 % off and the FLM within 2 %. It cannot catch an error both kinds share or
 one smaller than the tolerance: the FFNN's Cmde at alpha = 0 (20 % off, 8 % from the FLM) and Clb
 (both 14-19 % low) stay "identified". Agreement is necessary, not sufficient.
+
+On natural flights (no identification inputs; bench/natural_accuracy.py, 24 flights) only 54 % of
+the derivatives called identified are within 15 % of the truth: the FLM and FFNN agree, with
+narrow bands, on slopes that are mostly too low (Clb, Cma, Cmde), an error of the processed data
+they share. The variance inflation of the perturbed input near the set point
+(``max_variance_inflation``, off by default) does not separate those (the wrong Cma have 1.2-1.9).
 """
 
 from __future__ import annotations
