@@ -29,7 +29,10 @@ set on which the methods of issue 10 (the vane bias from a_N, the heading bias f
 chosen (``--tuning``); no option was chosen on the bench seeds.
 
 Run: ``python bench/natural_accuracy.py [--workers 2] [--stages compat|all] [--tuning]
-[--seeds 3 4 ...] [--set option=value ...]``. ``--stages compat`` stops after the coefficients
+[--seeds 3 4 ...] [--set option=value ...] [--verdicts DIR]``; ``--verdicts DIR`` saves each
+flight's identifiability table (with the truth) and its row there, and ``--rescore DIR
+[--identifiability key=value ...]`` scores those tables under another ``IdentifiabilityConfig``
+without flying again. A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
 (no models, no Table 3/4; a minute for 12 flights on 2 cores), ``all`` (default) runs the whole of
 ``analyse`` (about a minute per flight per core). One torch thread per worker process.
 """
