@@ -56,13 +56,14 @@ def _location(element) -> list[float]:
 
 
 def test_builtin_configs_load_with_their_types():
-    for name, kind, approximate in (("737", "737", False), ("787-8", "787-8", False), ("a330", "A330-300", True)):
+    for name, kind, approximate in (("737", "737", False), ("737-phenomena", "737", False), ("787-8", "787-8", False),
+                                    ("a330", "A330-300", True)):
         aircraft = load_aircraft(name)
         assert aircraft.type == kind and aircraft.approximate is approximate
         assert aircraft.thrust_model is not None and len(aircraft.engines) == 2
         assert aircraft.flap_table is not None and aircraft.side_force
     assert load_aircraft().source == str(DEFAULT_AIRCRAFT)
-    with pytest.raises(FileNotFoundError, match=r"aircraft config 'b747' does not exist \(built-in: \['737', '787-8', 'a330'\]\)"):
+    with pytest.raises(FileNotFoundError, match=r"aircraft config 'b747' does not exist \(built-in: \['737', '737-phenomena', '787-8', 'a330'\]\)"):
         load_aircraft("b747")
 
 
