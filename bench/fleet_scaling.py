@@ -18,7 +18,7 @@ Simulates the default 150-s approach (``crosswind_landing``) once and writes its
 CPU seconds are the honest cost per core on a shared machine: wall time there includes waiting
 for the cores that other processes hold. Prints a Markdown table.
 
-Run: ``.venv/bin/python bench/fleet_scaling.py [--flights 8] [--repeats 3] [--no-analyse]``.
+Run: ``.venv/bin/python bench/fleet_scaling.py [--flights 12] [--repeats 3] [--fleet-repeats 3] [--no-analyse]``.
 """
 
 from __future__ import annotations
@@ -92,8 +92,10 @@ def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path, stage: str = "s
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--flights", type=int, default=8, help="fleet size of the throughput runs (default 8)")
+    parser.add_argument("--flights", type=int, default=12, help="fleet size of the throughput runs (default 12)")
     parser.add_argument("--repeats", type=int, default=3, help="in-process screens (default 3)")
+    parser.add_argument("--fleet-repeats", type=int, default=3,
+                        help="1- and 2-worker fleet runs, interleaved (default 3; the ratio is their median)")
     parser.add_argument("--no-analyse", dest="analyse", action="store_false", help="skip the analyse timing")
     args = parser.parse_args()
     warnings.simplefilter("ignore")
@@ -116,16 +118,22 @@ def main() -> None:
             analyse = {"seconds": a["task_wall_s"], "cpu_seconds": a["task_cpu_s"], "worker_peak_rss_mb": a["rss_mb"]}
             print(f"analyse on one worker: wall {analyse['seconds']:.0f} s, CPU {analyse['cpu_seconds']:.0f} s, "
                   f"peak RSS {analyse['worker_peak_rss_mb']:.0f} MB, load {a['load']:.1f}", flush=True)
-        runs = []
-        for n_workers in (1, 2):
-            runs.append(_fleet(fdr, args.flights, n_workers, tmp / f"w{n_workers}"))
-            r = runs[-1]
-            print(f"{n_workers} worker(s): {r['flights_per_min']:.2f} flights/min over {r['span_s']:.1f} s "
-                  f"(cluster start {r['startup_s']:.1f} s), task wall {r['task_wall_s']:.2f} s / CPU "
-                  f"{r['task_cpu_s']:.2f} s, peak RSS {r['rss_mb']:.0f} MB, load {r['load']:.1f}", flush=True)
-    speedup = runs[1]["flights_per_min"] / runs[0]["flights_per_min"]
+        pairs = []  # (1-worker run, 2-worker run), interleaved so that a load change hits both
+        for k in range(args.fleet_repeats):
+            pair = []
+            for n_workers in (1, 2):
+                pair.append(_fleet(fdr, args.flights, n_workers, tmp / f"w{n_workers}-{k}"))
+                r = pair[-1]
+                print(f"{n_workers} worker(s): {r['flights_per_min']:.2f} flights/min over {r['span_s']:.1f} s "
+                      f"(cluster start {r['startup_s']:.1f} s), task wall {r['task_wall_s']:.2f} s / CPU "
+                      f"{r['task_cpu_s']:.2f} s, peak RSS {r['rss_mb']:.0f} MB, load {r['load']:.1f}", flush=True)
+            pairs.append(pair)
+    ratios = sorted(two["flights_per_min"] / one["flights_per_min"] for one, two in pairs)
     # what 2 workers would give with a core each: twice the tasks at their measured CPU cost
-    cpu_speedup = 2.0 * runs[0]["task_cpu_s"] / runs[1]["task_cpu_s"]
+    cpu_ratios = sorted(2.0 * one["task_cpu_s"] / two["task_cpu_s"] for one, two in pairs)
+    speedup, cpu_speedup = statistics.median(ratios), statistics.median(cpu_ratios)
+    # the rows per worker count: the run of median throughput
+    runs = [sorted((pair[w] for pair in pairs), key=lambda r: r["flights_per_min"])[len(pairs) // 2] for w in (0, 1)]
     cpu_screen = statistics.median(s_cpu) * per150
     print()
     print("| quantity | measured | target |")
@@ -138,8 +146,10 @@ def main() -> None:
     for r in runs:
         print(f"| screen throughput, {r['workers']} worker(s) | {r['flights_per_min']:.2f} flights/min "
               f"(task wall {r['task_wall_s']:.2f} s, CPU {r['task_cpu_s']:.2f} s; load avg {r['load']:.1f}) | |")
-    print(f"| 2 workers / 1 worker, wall | {speedup:.2f}x | >= 1.8x |")
-    print(f"| 2 workers / 1 worker, a core each (2 x CPU per task on 1 / on 2) | {cpu_speedup:.2f}x | |")
+    spread = f"median of {len(ratios)}, range {ratios[0]:.2f}-{ratios[-1]:.2f}"
+    print(f"| 2 workers / 1 worker, wall | {speedup:.2f}x ({spread}) | >= 1.8x |")
+    print(f"| 2 workers / 1 worker, a core each (2 x CPU per task on 1 / on 2) | {cpu_speedup:.2f}x "
+          f"(range {cpu_ratios[0]:.2f}-{cpu_ratios[-1]:.2f}) | |")
     print(f"| cluster start (1 / 2 workers) | {runs[0]['startup_s']:.1f} / {runs[1]['startup_s']:.1f} s | |")
     rss = max(r["rss_mb"] for r in runs)
     print(f"| memory per worker (peak RSS, screen) | {rss:.0f} MB | |")
