@@ -30,7 +30,7 @@ compat:
   q_moment: 0.001                # random walk of the moment-relation gains [1/sqrt(s)]
   q_moment_bias: 0.001           # random walk of l_0, m_0, n_0 [1/sqrt(s)]
   ground_vertical_wind: true     # W_D = 0 pseudo-measurements on the ground (fixes the alpha-vane bias)
-  gps_position: true             # feed lat/lon as position measurements (fixes the heading bias)
+  gps_position: true             # feed lat/lon as positions (fixes the heading bias) where the record has no V_N, V_E
   recorded_wind: false           # feed the recorder's wind channels as measurements
   runway_heading: null           # runway axes for W_x, W_y [rad]; null: the record's (see record.runway_heading_deg)
   gravity: null                  # [m/s^2]; null: WGS-84 normal gravity at the GPS latitude, else 9.80665

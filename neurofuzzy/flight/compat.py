@@ -177,10 +177,15 @@ class CompatOptions:
             wind is a pseudo-measurement ``W_D = 0`` at the a_N samples, 1-sigma
             ``measurement_std["W_D"]`` (1 m/s: the turbulence next to the runway, white at 8 Hz);
             module docstring, "Alpha-vane bias against vertical wind".
-        gps_position: feed lat/lon as position measurements (default, where the record has
-            them): the ground track they give against heading + drift fixes the heading bias
-            (0.53 / 1.13 deg median / 90th percentile error without them, 0.016 / 0.035 deg with
-            them on the tuning flights of bench/natural_accuracy.py); ``False``: GPS only compared.
+        gps_position: feed lat/lon as position measurements (default), where the record has
+            them and no ground-velocity components ``V_N``, ``V_E``: the ground track they give
+            against heading + drift fixes the heading bias (0.53 / 1.13 deg median / 90th
+            percentile error without them, 0.016 / 0.035 deg with them on the tuning flights of
+            bench/natural_accuracy.py). Where the record has ``V_N``, ``V_E`` (IRS velocities,
+            true north) those fix the track, and the positions, which lag and which a
+            de-identified record alters, are only compared: fed beside them on the shared A330
+            record they took the wind 9.8 kt RMS off the recorder's own (2.3 kt without).
+            ``False``: GPS only compared.
         recorded_wind: feed the recorder's wind channels as measurements (default off).
         runway_heading: runway axes for W_x, W_y [rad]; default ``record.meta["runway_heading"]``.
         gravity: [m/s^2]; default the WGS-84 normal gravity at the mean GPS latitude and the
@@ -470,7 +475,7 @@ def _measurement_channels(record, opts: CompatOptions, aircraft: Aircraft, side_
             antenna = [np.full(int(low.sum()), c) for c in aircraft.radio_altimeter]
             chans["h_radio"] = (t[low], hr[low], *antenna)
     chans["V_a"] = _true_airspeed(record)
-    if opts.gps_position and "lat" in record and "lon" in record:
+    if opts.gps_position and "lat" in record and "lon" in record and not ("V_N" in record and "V_E" in record):
         t, x_n, y_e = gps_positions(record, _gps_reference(record))
         chans["x_N"], chans["y_E"] = (t, x_n), (t, y_e)
     if opts.ground_vertical_wind:
