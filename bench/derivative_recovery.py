@@ -2,12 +2,13 @@
 
     python bench/derivative_recovery.py [--run-dir RUNS/crosswind_landing] [--skip-microburst]
 
-Part 1 (default scenario). The main job (``python -m neurofuzzy pipeline``) is run into a
-temporary folder (or an existing run folder is read), and its Table 4 is printed for CNa, Cma,
-Cmde, CYb, Cnb, Cndr, Cnr, Clb, Clp: the truth (JSBSim's own derivative at the set point, the
-virtual wind tunnel), the FLM and FFNN estimates with their ensemble bands, the relative error
-and the tool's identifiability verdict. Target: within 15 % for the well-excited stiffness and
-control derivatives CNa, Cma, CYb, Cnb, Cmde, Cndr; an honest "not identifiable" elsewhere.
+Part 1 (the doublet flight-test scenario). ``python -m neurofuzzy pipeline --scenario
+crosswind_landing`` is run into a temporary folder (or an existing run folder is read), and its
+Table 4 is printed for CNa, Cma, Cmde, CYb, Cnb, Cndr, Cnr, Clb, Clp: the truth (JSBSim's own
+derivative at the set point, the virtual wind tunnel), the FLM and FFNN estimates with their
+ensemble bands, the relative error and the tool's identifiability verdict. Target: within 15 %
+for the well-excited stiffness and control derivatives CNa, Cma, CYb, Cnb, Cmde, Cndr; an honest
+"not identifiable" elsewhere.
 
 Beside it, the same FLM structure search on the simulator's exact states (4 Hz rows of the
 truth table, no recorder, no filter): the column ``FLM(truth data)`` separates what the
@@ -39,20 +40,22 @@ TOLERANCE = 0.15
 def _pipeline(runs_dir: Path) -> Path:
     from neurofuzzy.__main__ import main
 
-    status = main(["pipeline", "--runs-dir", str(runs_dir), "--name", "crosswind_landing"])
+    status = main(["pipeline", "--scenario", "crosswind_landing", "--runs-dir", str(runs_dir), "--name",
+                   "crosswind_landing"])
     if status != 0:
         raise SystemExit(f"pipeline failed with status {status}")
     return runs_dir / "crosswind_landing"
 
 
 def _truth_data_flm(run_dir: Path) -> pd.DataFrame:
-    """FLM (same configs) fitted on the exact 4 Hz truth states; set-point estimates."""
-    import train
-    import yaml
+    """FLMs (the pipeline's run template, inputs and rows rule) fitted on the exact 4 Hz truth
+    states; set-point estimates."""
+    from dataclasses import replace
 
     from neurofuzzy.analysis.derivatives import set_point_conditions, set_point_table
-    from neurofuzzy.export import load_model
     from neurofuzzy.flight import load_aircraft
+    from neurofuzzy.pipeline.config import EnsemblesConfig, ModelsConfig
+    from neurofuzzy.pipeline.stages import models_stage
 
     truth = pd.read_csv(run_dir / "flight" / "truth.csv")
     processed = pd.read_csv(run_dir / "process" / "processed.csv")
@@ -64,16 +67,12 @@ def _truth_data_flm(run_dir: Path) -> pd.DataFrame:
         exact[name] = np.interp(exact["t"], processed["t"], processed[name])
     exact["airborne"] = exact["wow"] < 0.5
     exact = exact[exact["t"] <= processed.loc[processed["airborne"].astype(bool), "t"].max()]
-    models = {}
+    # the truth has no quality screening: every airborne row is a model row
+    config = replace(ModelsConfig(), kinds=("flm",), rows="airborne")
     with tempfile.TemporaryDirectory() as tmp:
-        for path in sorted((CONFIG_DIR / "coefficients").glob("*_flm.yaml")):
-            config = yaml.safe_load(path.read_text())
-            config["data"]["train"] = exact
-            config["output"] = {"runs_dir": tmp, "tensorboard": False, "figure": False}
-            result = train.run(config)
-            models[config["data"]["target"]] = load_model(result.run_dir / "model.pt")
-        set_points = set_point_conditions(processed)
-        return set_point_table({"FLM(truth data)": models}, set_points, NAMES, aircraft=load_aircraft())
+        stage = models_stage(exact, config, EnsemblesConfig(flm_members=2), runs_dir=tmp)
+    return set_point_table({"FLM(truth data)": stage.ensembles["FLM"]}, set_point_conditions(processed), NAMES,
+                           aircraft=load_aircraft())
 
 
 def derivative_table(run_dir: Path) -> pd.DataFrame:
