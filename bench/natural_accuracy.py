@@ -32,7 +32,10 @@ Run: ``python bench/natural_accuracy.py [--workers 2] [--stages compat|all] [--t
 [--seeds 3 4 ...] [--set option=value ...] [--verdicts DIR]``; ``--verdicts DIR`` saves each
 flight's identifiability table (with the truth) and its row there, and ``--rescore DIR
 [--identifiability key=value ...]`` scores those tables under another ``IdentifiabilityConfig``
-without flying again. A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
+without flying again. ``--input-errors`` (with ``all``) adds, per flight, the errors-in-variables
+measurement of :func:`input_error_refits` to the FLM rows of the saved tables and to the row, with
+the smoother's RMS 1-sigma of alpha, beta, p, q, r over its RMS error against the truth
+(``--rescore`` prints the totals). A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
 (no models, no Table 3/4; a minute for 12 flights on 2 cores), ``all`` (default) runs the whole of
 ``analyse`` (about a minute per flight per core). One torch thread per worker process.
 """
@@ -142,15 +145,16 @@ def _spline_reference(record, times: np.ndarray, truth: pd.DataFrame) -> dict[st
     return {c: _r2(final[c], truth_at[c]) for c in ANGULAR_ACCELERATIONS}
 
 
-def _flight(seed: int, stages: str, options: dict, keep: Path | None, verdicts: Path | None) -> dict:
+def _flight(seed: int, stages: str, options: dict, keep: Path | None, verdicts: Path | None,
+            input_errors: bool = False) -> dict:
     """Every measure of one flight (a worker process); its files go under ``keep`` or a temporary
     folder removed afterwards; its Table-4 verdicts with the truth to ``verdicts/<seed>.csv``."""
     try:
         if keep is not None:
-            row = _measure(seed, stages, options, Path(keep), verdicts)
+            row = _measure(seed, stages, options, Path(keep), verdicts, input_errors)
         else:
             with tempfile.TemporaryDirectory(prefix="natural-") as folder:
-                row = _measure(seed, stages, options, Path(folder), verdicts)
+                row = _measure(seed, stages, options, Path(folder), verdicts, input_errors)
     except Exception as exc:  # one flight's failure is a row of the table, not the end of the run
         row = {"seed": seed, "error": f"{type(exc).__name__}: {exc}"}
     if verdicts is not None:
@@ -181,11 +185,109 @@ def rescore(folder: Path, config) -> pd.DataFrame:
                                     extrapolated=t4["outside"].astype(str).str.len().to_numpy() > 0,
                                     support=t4["support"].to_numpy(), disagreement=t4["disagreement"].to_numpy(),
                                     variance_inflation=t4["variance_inflation"].to_numpy())
-        rows.append({"seed": int(path.stem), **_score_verdicts(t4.assign(identifiable=flag, reason=reason))})
+        t4 = t4.assign(identifiable=flag, reason=reason)
+        scores = _score_verdicts(t4)
+        if set(INPUT_ERROR_VARIANTS) <= set(t4.columns):
+            scores.update(_score_input_errors(t4))
+        rows.append({"seed": int(path.stem), **scores})
     return pd.DataFrame(rows)
 
 
-def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path | None = None) -> dict:
+#: SIMEX (Cook & Stefanski 1994): added-noise multiples lambda, draws per lambda
+SIMEX_LAMBDAS = (0.5, 1.0, 1.5, 2.0)
+SIMEX_DRAWS = 5
+#: the refits of :func:`input_error_refits`, each a column of the FLM rows
+INPUT_ERROR_VARIANTS = ("true_inputs", "true_target", "true_both", "simex_smoother", "simex_oracle")
+
+
+def input_error_refits(result, truth: pd.DataFrame, aircraft, seed: int) -> pd.DataFrame:
+    """Is the low bias of the FLM's set-point derivatives an errors-in-variables attenuation?
+
+    Every FLM is refitted on its own training rows with its structure (MF peaks) kept and its
+    consequents by least squares (Eq. 5, the ensemble's refit), and Table 4 taken again:
+    ``true_inputs``: the inputs that have a smoother uncertainty (a ``<name>_std`` state column:
+    alpha, beta, phi, p, q, r) replaced by the truth at the training times, the processed
+    coefficient kept; ``true_target``: the true coefficient, the processed inputs kept;
+    ``true_both``: both. ``simex_*``: SIMEX on the processed rows, Gaussian noise of variance
+    ``lambda sigma^2`` added to those inputs (:data:`SIMEX_LAMBDAS`, :data:`SIMEX_DRAWS` each),
+    the mean estimate per lambda fitted by a quadratic in lambda (lambda = 0 the estimate) and
+    extrapolated to lambda = -1; sigma the smoother's ``<name>_std`` at each row
+    (``simex_smoother``), or the RMS of the input's actual error over the training rows
+    (``simex_oracle``: the truth sizes it; no record could). Returns the FLM rows ``derivative``,
+    ``condition``, ``model`` and a column per :data:`INPUT_ERROR_VARIANTS`.
+    """
+    import copy
+
+    import torch
+
+    from neurofuzzy.analysis.derivatives import reference_lengths, set_point_table
+    from neurofuzzy.least_squares import fit_least_squares
+    from neurofuzzy.trainer.runner import build_dataset
+
+    state, processed = result.compat.state, result.coefficients.processed
+    flm_rows = result.analysis.table4[result.analysis.table4["model"] == "FLM"]
+    names, lengths = flm_rows["derivative"].unique().tolist(), reference_lengths(aircraft)
+
+    def at(t: np.ndarray, table: pd.DataFrame, column: str) -> torch.Tensor:
+        return torch.as_tensor(np.interp(t, table["t"], table[column]))
+
+    fits = {}
+    for coefficient, ensemble in result.models.ensembles["FLM"].items():
+        run_config = result.models.runs["FLM"][coefficient].config
+        dataset = build_dataset(run_config, processed)  # the rows the FLM and its ensemble were fitted on
+        x, y = dataset.train_tensors()  # (N, k), (N,)
+        t = dataset.time[dataset.train_index].numpy()
+        x_true, sigma = x.clone(), torch.zeros_like(x)
+        for j, name in enumerate(dataset.inputs):
+            if f"{name}_std" in state.columns:
+                x_true[:, j], sigma[:, j] = at(t, truth, name), at(t, state, f"{name}_std")
+        fits[coefficient] = {"x": x, "y": y, "x_true": x_true, "y_true": at(t, truth, coefficient), "sigma": sigma,
+                             "oracle": torch.sqrt(torch.mean((x - x_true) ** 2, dim=0)).expand_as(x),  # (N, k)
+                             "central": ensemble.central, "ridge": run_config.fit.ridge}
+
+    def refitted(x_key="x", y_key="y", noise=None, lam=0.0, generator=None) -> np.ndarray:
+        """The FLM rows' estimates (B,) of every FLM refitted on these rows."""
+        models = {}
+        for coefficient, f in fits.items():
+            x = f[x_key]
+            if noise is not None:
+                x = x + math.sqrt(lam) * f[noise] * torch.randn(x.shape, generator=generator, dtype=x.dtype)
+            model = models[coefficient] = copy.deepcopy(f["central"])
+            fit_least_squares(getattr(model, "module", model), x, f[y_key], ridge=f["ridge"])
+        table = set_point_table({"FLM": models}, result.analysis.set_points, names, aircraft=lengths)
+        return table["estimate"].to_numpy()
+
+    out = flm_rows[["derivative", "condition", "model"]].reset_index(drop=True)
+    out["true_inputs"], out["true_target"] = refitted("x_true"), refitted(y_key="y_true")
+    out["true_both"] = refitted("x_true", "y_true")
+    generator = torch.Generator().manual_seed(seed)
+    lambdas = np.array((0.0,) + SIMEX_LAMBDAS)
+    for noise, column in (("sigma", "simex_smoother"), ("oracle", "simex_oracle")):
+        means = [np.mean([refitted(noise=noise, lam=lam, generator=generator) for _ in range(SIMEX_DRAWS)], axis=0)
+                 for lam in SIMEX_LAMBDAS]
+        a, b, c = np.polyfit(lambdas, np.vstack([flm_rows["estimate"].to_numpy(), *means]), 2)  # a lam^2 + b lam + c
+        out[column] = a - b + c  # at lambda = -1
+    return out
+
+
+def _score_input_errors(t4: pd.DataFrame) -> dict:
+    """Of the FLM's identified set points (truth known), how many each refit puts within 15 %,
+    and how many a SIMEX verdict (corrected value within 15 % of the estimate) keeps and of them
+    within 15 %."""
+    known = np.isfinite(t4["truth"]) & (t4["truth"] != 0)
+    flm = t4[(t4["model"] == "FLM") & known & t4["identifiable"].astype(bool)]
+    within = {c: (flm[c] - flm["truth"]).abs() <= 0.15 * flm["truth"].abs()
+              for c in ("estimate",) + INPUT_ERROR_VARIANTS}
+    row = {"FLM identified": len(flm), **{f"FLM identified within 15% ({c})": int(w.sum()) for c, w in within.items()}}
+    for c in ("simex_smoother", "simex_oracle"):
+        kept = (flm[c] - flm["estimate"]).abs() <= 0.15 * flm["estimate"].abs()
+        row[f"kept by {c} verdict"] = int(kept.sum())
+        row[f"kept by {c} verdict, within 15%"] = int((kept & within["estimate"]).sum())
+    return row
+
+
+def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path | None = None,
+             input_errors: bool = False) -> dict:
     import torch
 
     torch.set_num_threads(1)
@@ -251,6 +353,16 @@ def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path |
         row["models R2val>=0.95"] = int((table3["r2_val"] >= 0.95).sum())
         row["models"] = len(table3)
         t4 = result.analysis.identifiability  # Table 4 (with the truth) and the verdicts
+        if input_errors:
+            for column in ("alpha", "beta", "p", "q", "r"):  # the smoother's 1-sigma against its actual error
+                error = airborne[column] - np.interp(airborne["t"], truth["t"], truth[column])
+                row[f"{column}_std / RMS error"] = float(np.sqrt(np.mean(airborne[f"{column}_std"] ** 2)
+                                                                 / np.mean(error ** 2)))
+            with warnings.catch_warnings():  # the refits repeat analyse's envelope warnings
+                warnings.simplefilter("ignore", NeurofuzzyWarning)
+                refits = input_error_refits(result, truth, aircraft, seed)
+            t4 = t4.merge(refits, on=["derivative", "condition", "model"], how="left", validate="one_to_one")
+            row.update(_score_input_errors(t4))
         if verdicts is not None:
             t4.to_csv(Path(verdicts) / f"{seed}.csv", index=False)
         row.update(_score_verdicts(t4))
@@ -274,6 +386,20 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def _print_input_errors(total: pd.Series) -> None:
+    """The totals of :func:`_score_input_errors` over the flights, where they were measured."""
+    if "FLM identified" not in total:
+        return
+    n = int(total["FLM identified"])
+    print(f"\nFLM identified set points (truth known): {n}; within 15 % of the truth")
+    for c in ("estimate",) + INPUT_ERROR_VARIANTS:
+        k = int(total[f"FLM identified within 15% ({c})"])
+        print(f"  {c:15s} {k:4d} ({k / max(n, 1):.0%})")
+    for c in ("simex_smoother", "simex_oracle"):
+        kept, good = int(total[f"kept by {c} verdict"]), int(total[f"kept by {c} verdict, within 15%"])
+        print(f"  a {c} verdict keeps {kept} / {n}, of them within 15 %: {good}")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=None, help="flights of the family (default BENCH_SEEDS)")
@@ -287,6 +413,8 @@ def main(argv=None) -> int:
                         help="write each flight's Table-4 verdicts with the truth here (<seed>.csv)")
     parser.add_argument("--rescore", type=Path, default=None, metavar="FOLDER",
                         help="no flights: score the verdicts saved in FOLDER under --identifiability")
+    parser.add_argument("--input-errors", action="store_true",
+                        help="with --stages all: the FLM refits on true inputs/targets and SIMEX (input_error_refits)")
     parser.add_argument("--identifiability", nargs="*", default=[], metavar="KEY=VALUE",
                         help="IdentifiabilityConfig for --rescore (default the code's)")
     args = parser.parse_args(argv)
@@ -300,7 +428,10 @@ def main(argv=None) -> int:
         print(f"\n{config}\nidentified {total['identified']}, of them outside 15 %: {total['identified >15%']} "
               f"({total['identified >15%'] / max(total['identified'], 1):.0%}); targeted identified "
               f"{total['targeted identified']} / {total['targeted']}")
+        _print_input_errors(total)
         return 0
+    if args.input_errors and args.stages != "all":
+        parser.error("--input-errors needs --stages all (the models)")
     if args.verdicts is not None:
         args.verdicts.mkdir(parents=True, exist_ok=True)
     seeds = args.seeds or (TUNING_SEEDS if args.tuning else BENCH_SEEDS)
@@ -309,13 +440,15 @@ def main(argv=None) -> int:
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = pd.DataFrame(list(pool.map(_flight, seeds, [args.stages] * len(seeds), [options] * len(seeds),
-                                          [args.keep] * len(seeds), [args.verdicts] * len(seeds))))
+                                          [args.keep] * len(seeds), [args.verdicts] * len(seeds),
+                                          [args.input_errors] * len(seeds))))
     if args.csv is not None:
         rows.to_csv(args.csv, index=False)
     with pd.option_context("display.width", 250, "display.max_columns", 60, "display.float_format", "{:.3g}".format):
         print(rows.to_string(index=False))
         print()
         print(summary(rows).to_string(index=False))
+    _print_input_errors(rows.sum(numeric_only=True))
     print(f"\n{len(seeds)} flights, {args.workers} workers, {time.perf_counter() - started:.0f} s wall")
     return 0
 
