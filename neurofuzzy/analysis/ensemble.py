@@ -27,6 +27,10 @@ the derivatives called identified are within 15 % of the truth: the FLM and FFNN
 narrow bands, on slopes that are mostly too low (Clb, Cma, Cmde), an error of the processed data
 they share. The variance inflation of the perturbed input near the set point
 (``max_variance_inflation``, off by default) does not separate those (the wrong Cma have 1.2-1.9).
+Nor is it an errors-in-variables attenuation that SIMEX could correct or flag: refitted on the
+true inputs the FLM's slopes fall further (56 % -> 41 % within 15 %), only with the true
+coefficients as well do they recover (93 %), and the smoother's sigmas are 1-4 times the actual
+errors (bench/README.md, Issue 10 third pass).
 """
 
 from __future__ import annotations
