@@ -75,6 +75,7 @@ def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path, stage: str = "s
         loads.append(os.getloadavg()[0])
 
     def stored(_row):
+        marks["last"] = time.perf_counter()
         loads.append(os.getloadavg()[0])
 
     run = run_fleet(flights, out=out / "run", stage=stage, n_workers=n_workers, dashboard_address=None,
@@ -83,9 +84,15 @@ def _fleet(fdr: Path, n_flights: int, n_workers: int, out: Path, stage: str = "s
     table = run.table
     if not (table["status"] == "ok").all():
         raise RuntimeError(f"fleet run failed: {table.loc[table['status'] != 'ok', 'error'].tolist()}")
-    span = end - marks["started"]
+    # throughput over the flights: first submission to last result; the fleet table and report,
+    # written once after the last result, are timed apart (finish_s)
+    span = marks["last"] - marks["started"]
     return {"workers": n_workers, "startup_s": marks["started"] - marks["begin"], "span_s": span,
+            "finish_s": end - marks["last"],
             "flights_per_min": 60.0 * n_flights / span, "task_wall_s": float(table["seconds"].median()),
+            # the workers' busy share of the span: what the scheduling keeps of n_workers cores,
+            # whatever speed the cores run at
+            "utilisation": float(table["seconds"].sum()) / (n_workers * span),
             "task_cpu_s": float(table["cpu_seconds"].median()),
             "rss_mb": float(table["worker_peak_rss_mb"].max()), "load": statistics.mean(loads)}
 
@@ -151,6 +158,11 @@ def main() -> None:
     print(f"| 2 workers / 1 worker, a core each (2 x CPU per task on 1 / on 2) | {cpu_speedup:.2f}x "
           f"(range {cpu_ratios[0]:.2f}-{cpu_ratios[-1]:.2f}) | |")
     print(f"| cluster start (1 / 2 workers) | {runs[0]['startup_s']:.1f} / {runs[1]['startup_s']:.1f} s | |")
+    utilisation = [sorted(pair[w]["utilisation"] for pair in pairs) for w in (0, 1)]
+    print(f"| workers busy (task seconds / workers x span), 1 / 2 workers | {statistics.median(utilisation[0]):.2f} / "
+          f"{statistics.median(utilisation[1]):.2f} (lowest {utilisation[0][0]:.2f} / {utilisation[1][0]:.2f}) | |")
+    print(f"| fleet table and report after the last flight (1 / 2 workers) | {runs[0]['finish_s']:.1f} / "
+          f"{runs[1]['finish_s']:.1f} s | |")
     rss = max(r["rss_mb"] for r in runs)
     print(f"| memory per worker (peak RSS, screen) | {rss:.0f} MB | |")
     if analyse is not None:
