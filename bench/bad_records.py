@@ -14,13 +14,11 @@ markdown table (bench/README.md holds one run).
 
 from __future__ import annotations
 
-import math
 import sys
 import warnings
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))  # the mutants of the test suite

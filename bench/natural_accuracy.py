@@ -126,7 +126,7 @@ def _spline_reference(record, times: np.ndarray, truth: pd.DataFrame) -> dict[st
         return out
 
     def accelerations(d):
-        (ph, ph1, ph2), (th, th1, th2), (ps, ps1, ps2) = d["phi"], d["theta"], d["psi"]
+        (ph, ph1, ph2), (th, th1, th2), (_, ps1, ps2) = d["phi"], d["theta"], d["psi"]
         sf, cf, st, ct = np.sin(ph), np.cos(ph), np.sin(th), np.cos(th)
         # time derivatives of p = phi' - psi' sin(theta), q = theta' cos(phi) + psi' cos(theta) sin(phi),
         # r = psi' cos(theta) cos(phi) - theta' sin(phi)

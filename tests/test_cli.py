@@ -129,20 +129,6 @@ def test_default_main_job_models_reach_the_table3_target(default_main_job):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
-    "known miss, measured on natural:0 on 2026-12-22: the FLM's CNa at alpha = 5 deg is called identified "
-    "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 54 % of the derivatives "
-    "called identified are within 15 % (bench/README.md, Issue 10): both models share a low slope the "
-    "processed data carry, which no check on the models sees"))
-def test_default_main_job_flm_identified_derivatives_within_15_percent(default_main_job):
-    """The identifiability verdict stays honest on the natural flight: every targeted set point
-    that the tool calls identified for the FLM is within 15 % of JSBSim's own derivative."""
-    _, rows = default_main_job
-    flm = rows[rows["model"] == "FLM"]
-    assert (flm["error"] <= 0.15).all(), flm
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
     "known miss, measured on natural:0 on 2026-12-22: of the targeted derivatives only CNa (both models), "
     "CYb (both) and Cmde (FFNN) have an identified set point; the moment derivatives (Cma, Cmde, Cnb, "
     "Cndr) are excited only by the autopilot and turbulence on a natural flight"))
@@ -152,11 +138,20 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "known miss, measured on natural:0 on 2026-12-22: the FFNN's Cmde at alpha = 5 deg is called identified "
-    "at -0.573 against JSBSim's -1.14 (49.8 % off), CNa 18.2 % off (CYb 13.8 %): the shared low slopes of "
-    "the natural flights (bench/README.md, Issue 10)"))
-def test_default_main_job_ffnn_identified_derivatives_within_15_percent(default_main_job):
+@pytest.mark.parametrize("model", [
+    pytest.param("FLM", marks=pytest.mark.xfail(strict=False, reason=(
+        "known miss, measured on natural:0 on 2026-12-22: the FLM's CNa at alpha = 5 deg is called identified "
+        "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 54 % of the derivatives "
+        "called identified are within 15 % (bench/README.md, Issue 10): both models share a low slope the "
+        "processed data carry, which no check on the models sees"))),
+    pytest.param("FFNN", marks=pytest.mark.xfail(strict=False, reason=(
+        "known miss, measured on natural:0 on 2026-12-22: the FFNN's Cmde at alpha = 5 deg is called "
+        "identified at -0.573 against JSBSim's -1.14 (49.8 % off), CNa 18.2 % off (CYb 13.8 %): the shared "
+        "low slopes of the natural flights (bench/README.md, Issue 10)"))),
+])
+def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
+    """The identifiability verdict stays honest on the natural flight: every targeted set point
+    that the tool calls identified for a model is within 15 % of JSBSim's own derivative."""
     _, rows = default_main_job
-    ffnn = rows[rows["model"] == "FFNN"]
-    assert (ffnn["error"] <= 0.15).all(), ffnn
+    called = rows[rows["model"] == model]
+    assert (called["error"] <= 0.15).all(), called

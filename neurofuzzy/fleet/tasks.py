@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import importlib
 import json
 import math
 import os
@@ -78,7 +79,7 @@ def warm_worker() -> None:
     """Import what a flight's task runs (the pipeline's stages, torch, the models), once per worker
     process at the cluster's start: the first task of each worker then costs what the others do,
     and a worker that cannot import fails before any flight is given to it."""
-    import neurofuzzy.pipeline.stages  # noqa: F401  (the import is the point)
+    importlib.import_module("neurofuzzy.pipeline.stages")
 
 
 def config_digest(config: PipelineConfig, stage: str) -> str:
