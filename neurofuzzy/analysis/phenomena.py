@@ -47,7 +47,7 @@ import numpy as np
 import pandas as pd
 
 from neurofuzzy._tables import require_columns
-from neurofuzzy.analysis.derivatives import AeroModel, central_difference, evaluate, reference_lengths
+from neurofuzzy.analysis.derivatives import AeroModel, ReferenceLengths, derivative, evaluate, reference_lengths
 from neurofuzzy.analysis.ensemble import BandConfig, ModelEnsemble
 from neurofuzzy.analysis.oscillation import harmonic_response
 from neurofuzzy.flight.units import RAD_PER_DEG
@@ -126,25 +126,23 @@ def _members(model: AeroModel | ModelEnsemble) -> tuple[AeroModel, list[AeroMode
     return model, []
 
 
-def _derivative(model: AeroModel, rows: pd.DataFrame, name: str, b: float) -> np.ndarray:
+def _derivative(model: AeroModel, rows: pd.DataFrame, name: str, lengths: ReferenceLengths) -> np.ndarray:
     """Cnb, Cndr (per rad) or Cnr (per r b/2V) of one model at each row, ``(n,)``."""
-    inp = {"Cnb": "beta", "Cndr": "dr", "Cnr": "r"}[name]
-    slope = central_difference(model, rows, inp)
-    # dC/d(r b/2V) = dC/dr 2V / b
-    return slope * 2.0 * rows["V"].to_numpy() / b if inp == "r" else slope
+    return derivative(model, rows, name, b=lengths.b, cbar=lengths.cbar)["estimate"].to_numpy()
 
 
-def _static_effect(name: str, model: AeroModel, rows: pd.DataFrame, free: float, b: float) -> np.ndarray:
+def _static_effect(name: str, model: AeroModel, rows: pd.DataFrame, free: float,
+                   lengths: ReferenceLengths) -> np.ndarray:
     """The per-row effect ``e`` of static phenomenon ``name`` (module docstring), ``(n,)``."""
     if name == "Cnr_unstable":
-        return _derivative(model, rows, "Cnr", b)
+        return _derivative(model, rows, "Cnr", lengths)
     level = rows.assign(h_b=free)
     if name == "Cnb_sideslip":
-        return _derivative(model, rows, "Cnb", b) - _derivative(model, rows.assign(beta=0.0), "Cnb", b)
+        return _derivative(model, rows, "Cnb", lengths) - _derivative(model, rows.assign(beta=0.0), "Cnb", lengths)
     if name == "Cnb_ground":
-        return _derivative(model, rows, "Cnb", b) - _derivative(model, level, "Cnb", b)
+        return _derivative(model, rows, "Cnb", lengths) - _derivative(model, level, "Cnb", lengths)
     if name == "Cndr_ground":
-        return _derivative(model, rows, "Cndr", b) - _derivative(model, level, "Cndr", b)
+        return _derivative(model, rows, "Cndr", lengths) - _derivative(model, level, "Cndr", lengths)
     # Cm_crosswind_ground: the sideslip increment in ground effect less the one out of it
     return ((evaluate(model, rows) - evaluate(model, rows.assign(beta=0.0)))
             - (evaluate(model, level) - evaluate(model, level.assign(beta=0.0))))
@@ -229,8 +227,8 @@ def detect_phenomena(
         if rows.empty:
             records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan, "found": False})
             continue
-        effect = _static_effect(name, central, rows, config.h_b_free, lengths.b)  # (n,)
-        samples = (np.stack([_static_effect(name, m, rows, config.h_b_free, lengths.b) for m in members])
+        effect = _static_effect(name, central, rows, config.h_b_free, lengths)  # (n,)
+        samples = (np.stack([_static_effect(name, m, rows, config.h_b_free, lengths) for m in members])
                    if members else np.empty((0, len(rows))))  # (M, n)
         row_lower, row_upper = band.interval(samples, effect) if members else (np.full(len(rows), np.nan),) * 2
         history = pd.DataFrame({"t": rows["t"].to_numpy(), "effect": effect, "lower": row_lower, "upper": row_upper})
