@@ -1,4 +1,5 @@
-"""Checks of the tables that enter a function: the columns it needs, present and finite."""
+"""Checks of the tables that enter a function (the columns it needs, present and finite), and
+what several modules read off the processed table."""
 
 from __future__ import annotations
 
@@ -23,3 +24,12 @@ def require_finite(table: pd.DataFrame, columns: Sequence[str], what: str) -> No
         if bad.size:
             raise ValueError(f"{what}: column {c!r} has {bad.size} NaN/inf value(s), first at row {bad[0]} "
                              f"({values[bad[0]]!r}); rows are not dropped silently")
+
+
+def first_ground_time(processed: pd.DataFrame) -> float | None:
+    """The time [s] of the processed table's first row on the ground (``airborne`` false), or
+    ``None`` where the table has no ``airborne`` column or every row is airborne."""
+    if "airborne" not in processed.columns:
+        return None
+    on = processed["airborne"].astype(bool).to_numpy()
+    return None if on.all() else float(processed["t"].iloc[int(np.argmax(~on))])

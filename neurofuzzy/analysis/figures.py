@@ -27,10 +27,11 @@ from neurofuzzy._plotting import (
     save,
     time_axis,
 )
+from neurofuzzy._tables import first_ground_time
 from neurofuzzy.analysis.derivatives import derivative_spec
 from neurofuzzy.analysis.ground_effect import GROUND_EFFECT_CASES
 from neurofuzzy.analysis.hysteresis import HysteresisLoop
-from neurofuzzy.flight.units import DEG_PER_RAD, KNOT
+from neurofuzzy.flight.units import DEG_PER_RAD, FOOT, KNOT
 
 __all__ = [
     "flight_overview",
@@ -83,12 +84,12 @@ def flight_overview(processed: pd.DataFrame, path: str | Path, *, touchdown: flo
     """Fig. 1-like overview: ``h``, ``V``, ``alpha``/``beta``, controls ``de``/``da``/``dr`` vs time
     from ``touchdown`` [s] (the first ground row of ``airborne`` where not given)."""
     _require(processed, ["t", "h", "V", "alpha", "beta"], "flight_overview")
-    if touchdown is None and "airborne" in processed.columns and not processed["airborne"].astype(bool).all():
-        touchdown = float(processed["t"].iloc[int(np.argmax(~processed["airborne"].astype(bool).to_numpy()))])
+    if touchdown is None:
+        touchdown = first_ground_time(processed)
     t, xlabel = time_axis(processed["t"], touchdown)
     figure = Figure(figsize=(8.0, 8.5), layout="constrained")
     axes = figure.subplots(4, 1, sharex=True)
-    axes[0].plot(t, processed["h"] / 0.3048, color="k", label="height of the CG above ground")
+    axes[0].plot(t, processed["h"] / FOOT, color="k", label="height of the CG above ground")
     axes[0].set_ylabel("height [ft]")
     axes[1].plot(t, processed["V"] * _KT_PER_MPS, color="k", label="true airspeed")
     axes[1].set_ylabel("airspeed [kt]")

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from neurofuzzy._tables import first_ground_time
 from neurofuzzy.analysis import figures
 from neurofuzzy.analysis.derivatives import TABLE4_COLUMNS, evaluate
 from neurofuzzy.analysis.figures import derivative_label
@@ -147,11 +148,7 @@ def _touchdown(processed: pd.DataFrame, meta: Mapping[str, object]) -> float | N
     given = meta.get("touchdown_time")
     if given is not None and math.isfinite(float(given)):
         return float(given)
-    if "airborne" in processed.columns:
-        on = processed["airborne"].astype(bool).to_numpy()
-        if not on.all():
-            return float(processed["t"].iloc[int(np.argmax(~on))])
-    return None
+    return first_ground_time(processed)
 
 
 def _phase(processed: pd.DataFrame, touchdown: float | None) -> str:
@@ -426,13 +423,23 @@ def _band(lower: float, upper: float) -> str:
     return f"[{_number(lower)}, {_number(upper)}]" if math.isfinite(lower) and math.isfinite(upper) else "n/a"
 
 
+def _identified(identifiability: pd.DataFrame) -> np.ndarray:
+    """The ``identifiable`` column as booleans ``(n,)``, whether read back from the CSV (strings)
+    or computed (bools)."""
+    return identifiability["identifiable"].astype(str).isin(["True", "true", "1"]).to_numpy()
+
+
+def _verdict_texts(identifiability: pd.DataFrame) -> list[str]:
+    """Per row, "yes" or the reason it is not identified."""
+    return ["yes" if ok else str(reason) for ok, reason in zip(_identified(identifiability), identifiability["reason"])]
+
+
 def _verdicts(identifiability: pd.DataFrame | None) -> dict[tuple[str, str, str], str]:
     """(derivative, condition, model) -> "yes" or the reason it is not identified."""
     if identifiability is None:
         return {}
-    return {(r.derivative, r.condition, r.model): ("yes" if str(r.identifiable) in ("True", "true", "1")
-                                                    else str(r.reason))
-            for r in identifiability.itertuples()}
+    keys = zip(identifiability["derivative"], identifiability["condition"], identifiability["model"])
+    return dict(zip(keys, _verdict_texts(identifiability)))
 
 
 def _table4_display(table4: pd.DataFrame, identifiability: pd.DataFrame | None) -> pd.DataFrame:
@@ -476,8 +483,7 @@ def _identifiability_display(identifiability: pd.DataFrame) -> pd.DataFrame:
     """The verdicts compact: one row per derivative, one column per condition, "FLM yes, FFNN
     models disagree" in each cell."""
     table = identifiability.copy()
-    table["verdict"] = [("yes" if str(v) in ("True", "true", "1") else str(r))
-                        for v, r in zip(table["identifiable"], table["reason"])]
+    table["verdict"] = _verdict_texts(table)
     conditions = list(dict.fromkeys(table["condition"]))
     rows = []
     for derivative in dict.fromkeys(table["derivative"]):
@@ -660,7 +666,7 @@ def _identified_items(table4: pd.DataFrame, identifiability: pd.DataFrame | None
 def _not_identified(identifiability: pd.DataFrame | None) -> str:
     if identifiability is None or identifiability.empty:
         return "No identifiability verdicts in this run."
-    not_ok = identifiability[~identifiability["identifiable"].astype(str).isin(["True", "true", "1"])]
+    not_ok = identifiability[~_identified(identifiability)]
     total = len(identifiability)
     if not_ok.empty:
         return f"All {total} set-point estimates are identified."

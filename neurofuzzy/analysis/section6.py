@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from neurofuzzy._tables import first_ground_time
 from neurofuzzy.analysis.derivatives import (
     common_envelope,
     derivatives_along_path,
@@ -140,11 +141,7 @@ def analyse_models(
     if truth is not None and true_derivatives is not None:
         raise ValueError("analyse_models: give truth or true_derivatives, not both")
     lengths = reference_lengths(aircraft)
-    touchdown = None
-    if "airborne" in processed.columns:
-        on = processed["airborne"].astype(bool).to_numpy()
-        if not on.all():
-            touchdown = float(processed["t"].iloc[int(np.argmax(~on))])
+    touchdown = first_ground_time(processed)
     airborne = processed[processed[rows].astype(bool)] if rows in processed.columns else processed
     path_models = models[config.path_model]
     labels = [config.path_model, *(label for label in models if label != config.path_model)]
