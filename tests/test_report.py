@@ -256,3 +256,20 @@ def test_the_paper_comparison_claims_an_adverse_sign_only_where_its_band_exclude
     path["Cnr_lower"] = cnr - 0.05
     damping = _paper_items(facts, path, None, None)[1]
     assert "unstable yaw damping as in the paper (band wholly positive in 5 rows)" in damping
+
+
+def test_the_paper_comparison_says_when_its_derivative_is_identified_at_no_set_point():
+    """A sign read off a derivative the verdict calls identified nowhere is the model's reading,
+    not a finding; one identified somewhere is stated plainly."""
+    from neurofuzzy.analysis.report import _paper_items
+
+    t = np.linspace(0.0, 30.0, 31)
+    path = pd.DataFrame({"t": t, "Cnb": 0.15, "Cnb_lower": 0.1, "Cnb_upper": 0.2})
+    facts = {"path_model": "FLM", "touchdown_s": "30.0"}
+    verdicts = {("Cnb", "beta=0 deg", "FLM"): "input not excited", ("Cnb", "beta=-5 deg", "FLM"): "extrapolated",
+                ("Cnb", "beta=0 deg", "FFNN"): "yes"}
+    (directional,) = _paper_items(facts, path, None, None, verdicts)
+    assert "not seen (but Cnb is identified at no set point of Table 4: input not excited, extrapolated" in directional
+    verdicts[("Cnb", "beta=0 deg", "FLM")] = "yes"
+    (directional,) = _paper_items(facts, path, None, None, verdicts)
+    assert "not seen." in directional and "identified at no set point" not in directional

@@ -710,11 +710,13 @@ _NO_CHANGE = 1e-9
 
 
 def _paper_items(facts: Mapping[str, str], path: pd.DataFrame | None, ground: pd.DataFrame | None,
-                 not_applicable: pd.DataFrame | None) -> list[str]:
+                 not_applicable: pd.DataFrame | None,
+                 verdicts: Mapping[tuple[str, str, str], str] | None = None) -> list[str]:
     """The flight against the paper's findings (section VI): directional instability (Cnb < 0) and
     unstable yaw damping (Cnr > 0) a few seconds before touchdown, a positive Cndr (lost rudder
     effectiveness) in the final 10 s, a more positive Cmde and a larger (CNa)osc near the ground
-    in dynamic ground effect with sideslip."""
+    in dynamic ground effect with sideslip. ``verdicts`` (:func:`_verdicts`): a derivative the
+    path model has identified at no set point is said to be the model's reading, not a finding."""
     items = []
     model = facts.get("path_model", "FLM")
     touchdown = _float(facts, "touchdown_s")
@@ -733,11 +735,17 @@ def _paper_items(facts: Mapping[str, str], path: pd.DataFrame | None, ground: pd
             wholly = ((path[lower] > 0) if adverse > 0 else (path[upper] < 0)) if lower in path else None
             touches = (path[name] > 0) if adverse > 0 else (path[name] < 0)
             if wholly is not None and wholly.any():
-                return f"{found} (band wholly {'positive' if adverse > 0 else 'negative'} in {int(wholly.sum())} rows)"
-            if touches.any():
-                return (f"the estimate crosses zero in {int(touches.sum())} rows but its band includes zero there: "
-                        "not resolved, no finding")
-            return not_seen
+                text = f"{found} (band wholly {'positive' if adverse > 0 else 'negative'} in {int(wholly.sum())} rows)"
+            elif touches.any():
+                text = (f"the estimate crosses zero in {int(touches.sum())} rows but its band includes zero "
+                        "there: not resolved, no finding")
+            else:
+                text = not_seen
+            reasons = [v for (d, _, m), v in (verdicts or {}).items() if d == name and m == model]
+            if reasons and "yes" not in reasons:
+                text += (f" (but {name} is identified at no set point of Table 4: "
+                         f"{', '.join(dict.fromkeys(reasons))}; the model's reading, not a finding)")
+            return text
 
         if "Cnb" in path.columns:
             items.append(f"**Directional stability** ({model} Cnb [1/rad]): {span('Cnb')}: "
@@ -933,7 +941,7 @@ def rebuild_report(run_dir: str | Path, *, title: str | None = None, r2_target: 
         truth_text = _truth_finding(table4, identifiability)
         if truth_text:
             blocks.append(_Block("paragraph", truth_text))
-    paper = _paper_items(facts, path, ground, not_applicable)
+    paper = _paper_items(facts, path, ground, not_applicable, _verdicts(identifiability))
     if paper:
         blocks.append(_Block("paragraph", "**Against the paper's findings** (its incident aircraft: directional "
                                           "instability, unstable yaw damping and lost rudder effectiveness in the "
