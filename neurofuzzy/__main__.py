@@ -7,15 +7,13 @@ pull in heavy dependencies that the others do not need).
 
 import argparse
 import importlib
-import os
 import sys
 
+from neurofuzzy._threads import passive_openmp_wait
 from neurofuzzy.commands import COMMANDS, module_name
 from neurofuzzy.commands._console import console
 
-# torch's OpenMP workers spin while they wait: beside other CPU-bound jobs that starves them (a fit
-# 12 times slower); passive waiting costs little idle. Set before any command imports torch.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+passive_openmp_wait()  # before any command imports torch
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,9 +11,20 @@ is free; so the default is one thread unless the caller asks for more.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Iterator
 
-__all__ = ["torch_threads"]
+__all__ = ["passive_openmp_wait", "torch_threads"]
+
+
+def passive_openmp_wait() -> None:
+    """Make OpenMP workers wait passively unless the user chose otherwise (``OMP_WAIT_POLICY``).
+
+    Spinning workers beside other CPU-bound jobs starve each other (above: a fit 12 times
+    slower); passive waiting costs little on an idle machine. It takes effect only when called
+    before torch is first imported, so the command-line entry points call it first.
+    """
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 @contextlib.contextmanager

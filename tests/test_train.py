@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 import subprocess
 import sys
 import warnings
@@ -302,3 +303,18 @@ def test_device_is_checked():
         with pytest.raises(ConfigError, match=r"^device: 'cuda' asked for, but torch sees no CUDA device"):
             load_config(_minimal(device="cuda"))
     assert load_config(_minimal(device="cpu")).device == "cpu"
+
+
+@pytest.mark.parametrize("module", ["train", "neurofuzzy"])
+def test_entry_points_make_openmp_wait_passively_unless_the_user_chose(module):
+    # set before torch loads: spinning OpenMP workers beside other jobs slow a fit many times
+    probe = ("import importlib, os, sys; importlib.import_module(sys.argv[1] + '.__main__'); "
+             "print(os.environ.get('OMP_WAIT_POLICY'), 'torch' in sys.modules)")
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    out = subprocess.run([sys.executable, "-c", probe, module], env=env, cwd=REPO_ROOT,
+                         capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["PASSIVE", "False"]
+    env["OMP_WAIT_POLICY"] = "ACTIVE"
+    out = subprocess.run([sys.executable, "-c", probe, module], env=env, cwd=REPO_ROOT,
+                         capture_output=True, text=True, check=True).stdout.split()
+    assert out[0] == "ACTIVE"

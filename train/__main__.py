@@ -22,7 +22,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from neurofuzzy._threads import passive_openmp_wait
 from neurofuzzy.commands._console import USER_ERRORS, console, plain, printed_warnings
+
+passive_openmp_wait()  # before the trainer imports torch
 
 
 def _summary(result) -> str:
