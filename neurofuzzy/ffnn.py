@@ -5,7 +5,7 @@ training range (buffers ``x_min``, ``x_max``) to [-1, 1]; it predicts the standa
 and maps it back with the training mean and standard deviation (buffers ``y_mean``, ``y_std``),
 so its weights see inputs and outputs of order one whatever the units. It is trained on the MSE
 (Eq. 7) by ``neurofuzzy.training.fit_iterative``; its method ``"varpro"`` is this module's
-``_VariableProjection``, the default fit of an FFNN in the trainer.
+``VariableProjection``, the default fit of an FFNN in the trainer.
 
 ``"varpro"`` is a full-batch quasi-Newton fit made for the FFNN: float64 throughout (the
 weights are copied into the model, in its dtype, after every iteration), the linear output layer
@@ -32,7 +32,7 @@ from torch import nn
 from neurofuzzy.flm import _dtype_from
 from neurofuzzy.metrics import mse, r2_score
 
-__all__ = ["FFNN", "ACTIVATIONS"]
+__all__ = ["FFNN", "ACTIVATIONS", "VariableProjection"]
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {
     "tanh": nn.Tanh,
@@ -395,7 +395,7 @@ def _strong_wolfe(objective, theta, f0, g0, direction, step):
     return step, f, g, evaluations
 
 
-class _VariableProjection:
+class VariableProjection:
     """Stepper of ``fit_iterative(method="varpro")`` for an ``FFNN``: one L-BFGS iteration on the
     hidden weights of ``_Objective`` (the output layer solved at every evaluation), then the
     weights are written into the model (float64 inside, the model's dtype outside).

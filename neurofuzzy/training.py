@@ -49,7 +49,7 @@ from torch import nn
 from torch.func import functional_call, jacrev, vmap
 
 from neurofuzzy.errors import FitWarning
-from neurofuzzy.ffnn import _VariableProjection
+from neurofuzzy.ffnn import VariableProjection
 from neurofuzzy.metrics import mse, r2_score
 
 __all__ = ["FitResult", "FitDivergedError", "fit_iterative", "CHECKPOINT_VERSION"]
@@ -299,7 +299,7 @@ class _LevenbergMarquardt:
         self.mu, self.nu = state["mu"], state["nu"]
 
 
-_METHODS = {"adam": _Adam, "lbfgs": _LBFGS, "lm": _LevenbergMarquardt, "varpro": _VariableProjection}
+_METHODS = {"adam": _Adam, "lbfgs": _LBFGS, "lm": _LevenbergMarquardt, "varpro": VariableProjection}
 _DEFAULT_LR = {"adam": 1e-2, "lbfgs": 1.0, "lm": 1e-3, "varpro": 1.0}
 
 
