@@ -108,10 +108,13 @@ def test_hybrid_and_iterative_fits_log_every_iteration_and_a_solve_logs_one_poin
 
 
 def test_every_run_has_its_prediction_figure_and_its_final_metrics(runs):
-    for result in runs.results.values():
+    for name, result in runs.results.items():
         acc = _events(result.run_dir)
-        assert acc.Tags()["images"] == ["prediction/val"]
-        (image,) = acc.Images("prediction/val")
+        # the search is scored by cv on this table and then fitted on every row: no held-out rows
+        rows = "in-sample" if result.metrics["validation"] == "cv" else "val"
+        assert (name == "search") == (rows == "in-sample")
+        assert acc.Tags()["images"] == [f"prediction/{rows}"]
+        (image,) = acc.Images(f"prediction/{rows}")
         assert image.encoded_image_string.startswith(b"\x89PNG") and image.width == 500
         for key in ("r2_val", "r2_train", "seconds"):
             assert _values(acc, f"summary/{key}") == pytest.approx([result.metrics[key]], rel=1e-6)

@@ -318,3 +318,16 @@ def test_entry_points_make_openmp_wait_passively_unless_the_user_chose(module):
     out = subprocess.run([sys.executable, "-c", probe, module], env=env, cwd=REPO_ROOT,
                          capture_output=True, text=True, check=True).stdout.split()
     assert out[0] == "ACTIVE"
+
+
+def test_the_prediction_figure_of_a_cross_validated_fit_is_labelled_in_sample():
+    # after a cv-scored search the model is fitted on every row, the validation blocks included
+    from neurofuzzy.dataset import FlightDataset
+    from neurofuzzy.trainer.runner import _figure_rows
+
+    table = pd.DataFrame({"x": np.linspace(0.0, 1.0, 50), "y": np.linspace(1.0, 2.0, 50)})
+    dataset = FlightDataset(table, inputs=["x"], target="y", split="blocks", val_fraction=0.2, n_blocks=2)
+    rows, (x, y) = _figure_rows(dataset, None, all_rows=True)
+    assert rows == "in-sample" and x.shape == (50, 1) and y.shape == (50,)
+    rows, (x, _) = _figure_rows(dataset, None, all_rows=False)
+    assert rows == "val" and x.shape == (dataset.n_val, 1) and 0 < dataset.n_val < 50

@@ -236,7 +236,7 @@ def _run_in(run_dir: Path, cfg: RunConfig, dataset, test, state, progress: bool)
         # Last of the model's files: its presence says the run has finished.
         (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         if cfg.output.figure or logger is not None:
-            rows, (x_fig, y_fig) = _figure_rows(dataset, test)
+            rows, (x_fig, y_fig) = _figure_rows(dataset, test, _cross_validated(structure))
             fig = prediction_figure(
                 y_fig.cpu().numpy(), _predict(model, x_fig).cpu().numpy(), target=dataset.target, rows=rows,
                 kind=cfg.model.kind,
@@ -398,7 +398,7 @@ def _fit_iteratively(cfg: RunConfig, model, dataset, run_dir: Path, logger, stat
     the rows and (``hybrid``) the ridge the search resolved."""
     f = cfg.fit
     dtype = next(model.parameters()).dtype
-    cross_validated = structure is not None and structure.score == "cv"
+    cross_validated = _cross_validated(structure)
     x, y, x_val, y_val = _fit_rows(dataset, cross_validated)
     x, y = x.to(dtype), y.to(dtype)
     if x_val is not None:
@@ -497,10 +497,19 @@ def _predict(model: nn.Module, x: torch.Tensor) -> torch.Tensor:
         return model(x.to(dtype)).to(torch.float64)
 
 
-def _figure_rows(dataset, test):
-    """The rows shown in the prediction figure: the test set, else validation, else training."""
+def _cross_validated(structure: StructureResult | None) -> bool:
+    """Whether the model was fitted on all rows (a structure search scored by ``cv``)."""
+    return structure is not None and structure.score == "cv"
+
+
+def _figure_rows(dataset, test, all_rows: bool):
+    """The rows shown in the prediction figure and their label: the test set, else the
+    validation blocks, else the rows the model was fitted on (``"in-sample"``, all rows, when ``all_rows``:
+    after a cross-validated search the validation blocks are in-sample too)."""
     if test is not None:
         return "test", (test.x, test.y)
+    if all_rows:
+        return "in-sample", (dataset.x, dataset.y)
     if dataset.n_val > 0:
         return "val", dataset.val_tensors()
     return "train", dataset.train_tensors()
@@ -519,7 +528,7 @@ def _metrics(model: nn.Module, dataset, test, structure: StructureResult | None,
     of a structure search); ``seconds`` (structure search plus fit); ``n_parameters``; for the
     FLM ``mf_counts`` and ``n_cells``.
     """
-    cross_validated = structure is not None and structure.score == "cv"
+    cross_validated = _cross_validated(structure)
     x, y, _, _ = _fit_rows(dataset, cross_validated)
     y_hat = _predict(model, x)
     metrics = {
