@@ -12,6 +12,8 @@ from neurofuzzy.flight.information import (
     acceleration_bound,
     acceleration_psd,
     acceleration_psd_from_record,
+    coherent_bound,
+    cross_spectra,
     local_fit_acceleration_std,
 )
 
@@ -125,6 +127,33 @@ def test_a_hand_built_wiener_estimator_reaches_the_bound_and_the_estimated_spect
     assert bound - 0.02 < from_record < 1.0
     assert from_record > acceleration_bound(*acceleration_psd_from_record(y, channel, segment_s=32.0, detection=0.0),
                                             [channel]).r2_max
+
+
+def test_multichannel_bound_on_the_attitude_alone_is_the_single_channel_bound_and_noise_channels_add_nothing():
+    channel = RecordedChannel(rate_hz=4.0, noise=0.1 * DEG)
+    f, s_a, a, _, _ = _simulated_record()
+    single = acceleration_bound(f, s_a, [channel]).r2_max
+    # the attitude's second derivative on the fine grid is the acceleration itself
+    spectra = cross_spectra(a, a[:, None], 64.0, segment_s=16.0)
+    assert coherent_bound(*spectra, [channel], derivatives=[2]) == pytest.approx(single, abs=0.03)
+    # an independent channel: the bound rises only by the estimate's bias (about 1 / segments)
+    other = np.random.default_rng(5).standard_normal(len(a))
+    both = coherent_bound(*cross_spectra(a, np.stack([a, other], axis=1), 64.0, segment_s=16.0),
+                          [channel, RecordedChannel(4.0, noise=0.01)], derivatives=[2, 0])
+    assert 0.0 <= both - coherent_bound(*spectra, [channel], derivatives=[2]) < 0.03
+    # a second attitude channel with its own noise: SNRs add, the bound rises
+    assert coherent_bound(*cross_spectra(a, np.stack([a, a], axis=1), 64.0, segment_s=16.0),
+                          [channel, channel], derivatives=[2, 2]) > single + 0.05
+
+
+def test_multichannel_bound_rejects_bad_shapes():
+    f, s_aa, s_ay, s_yy = cross_spectra(np.random.default_rng(0).standard_normal(1000), np.ones((1000, 1)).cumsum(0), 10.0)
+    with pytest.raises(ValueError, match="s_ay must be"):
+        coherent_bound(f, s_aa, s_ay, s_yy, [RecordedChannel(4.0), RecordedChannel(4.0)])
+    with pytest.raises(ValueError, match="derivatives must be"):
+        coherent_bound(f, s_aa, s_ay, s_yy, [RecordedChannel(4.0)], derivatives=[-1])
+    with pytest.raises(ValueError, match="signals"):
+        cross_spectra(np.zeros(1000), np.zeros(1000), 10.0)
 
 
 def test_local_fit_cramer_rao_is_the_three_and_two_point_difference():

@@ -57,7 +57,18 @@ quantisation error concentrated below 1 Hz, not white); channel noises independe
 content treated as noise independent of the other channels; time skews between the channel and
 the truth not counted (a skew ``d`` unknown to the estimator multiplies ``W`` by
 ``2 cos(2 pi f d) - 1``). Other channels a filter fuses through a model (accelerometers, control
-surfaces through the moment relations) are outside the bound unless given as channels.
+surfaces through the moment relations) are outside (B); :func:`coherent_bound` is its
+multichannel form on measured cross-spectra, for any set of recorded channels (the attitude, the
+accelerometers, the surfaces) whatever their relation to the acceleration (Papoulis & Pillai
+sec. 13-3, the vector Wiener filter):
+
+    R^2_max = int s_ay(f)^H (S_yy(f) + diag(N_i + A_i(f)))^-1 s_ay(f) df / int S_a(f) df    (C)
+
+with ``s_ay`` the cross-spectra of the acceleration with the channels' true signals and
+``S_yy`` their cross-spectral matrix; a channel counts only below its Nyquist frequency. On a
+single channel that records the acceleration's double integral, (C) is (B). Estimated from one
+record of ``K`` Welch segments, (C) is biased up: a coherence estimate from ``K`` segments of
+an independent signal is about ``1 / K`` per channel.
 """
 
 from __future__ import annotations
@@ -69,7 +80,17 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["RecordedChannel", "AccelerationBound", "acceleration_bound", "acceleration_psd",
-           "acceleration_psd_from_record", "local_fit_acceleration_std"]
+           "acceleration_psd_from_record", "cross_spectra", "coherent_bound", "local_fit_acceleration_std"]
+
+
+def _require_number(where: str, value, *, minimum: float, strict: bool = False, unit: str = "") -> None:
+    """Raise ``ValueError`` naming ``where`` unless ``value`` is a finite number above ``minimum``."""
+    ok = (isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+          and math.isfinite(value) and (value > minimum if strict else value >= minimum))
+    if not ok:
+        relation = ">" if strict else ">="
+        raise ValueError(f"{where} must be a finite number {relation} {minimum:g}{f' [{unit}]' if unit else ''}, "
+                         f"got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -89,13 +110,10 @@ class RecordedChannel:
     integrations: int = 2
 
     def __post_init__(self):
-        if isinstance(self.rate_hz, bool) or not (isinstance(self.rate_hz, (int, float)) and self.rate_hz > 0
-                                                   and math.isfinite(self.rate_hz)):
-            raise ValueError(f"RecordedChannel.rate_hz must be a finite number > 0 [Hz], got {self.rate_hz!r}")
-        if self.lsb is not None and not (isinstance(self.lsb, (int, float)) and self.lsb > 0 and math.isfinite(self.lsb)):
-            raise ValueError(f"RecordedChannel.lsb must be a finite number > 0 (SI) or None, got {self.lsb!r}")
-        if not (isinstance(self.noise, (int, float)) and self.noise >= 0 and math.isfinite(self.noise)):
-            raise ValueError(f"RecordedChannel.noise must be a finite number >= 0 (SI), got {self.noise!r}")
+        _require_number("RecordedChannel.rate_hz", self.rate_hz, minimum=0.0, strict=True, unit="Hz")
+        if self.lsb is not None:
+            _require_number("RecordedChannel.lsb", self.lsb, minimum=0.0, strict=True, unit="SI, or None")
+        _require_number("RecordedChannel.noise", self.noise, minimum=0.0, unit="SI")
         if self.integrations not in (1, 2):
             raise ValueError(f"RecordedChannel.integrations must be 1 (a rate gyro) or 2 (an attitude), "
                              f"got {self.integrations!r}")
@@ -204,8 +222,7 @@ def _welch(values, rate_hz: float, segment_s: float, where: str) -> tuple[np.nda
     if not np.isfinite(x).all():
         raise ValueError(f"{where}: values must be finite; {int((~np.isfinite(x)).sum())} of {len(x)} are "
                          f"NaN or inf (give one uniformly sampled stretch without gaps)")
-    if not (segment_s > 0 and math.isfinite(segment_s)):
-        raise ValueError(f"{where}: segment_s must be a finite number > 0 [s], got {segment_s!r}")
+    _require_number(f"{where}: segment_s", segment_s, minimum=0.0, strict=True, unit="s")
     per_segment = int(round(segment_s * rate_hz))
     if per_segment < 8 or len(x) < per_segment:
         raise ValueError(f"{where}: a {segment_s:g}-s Welch segment at {rate_hz:g} Hz is {per_segment} samples; "
@@ -222,8 +239,7 @@ def acceleration_psd(values, rate_hz: float, *, segment_s: float = 16.0) -> tupl
     Returns: ``frequency`` ``(F,)`` [Hz] and the one-sided ``psd`` ``(F,)`` [unit^2/Hz], for
     :func:`acceleration_bound`.
     """
-    if not (isinstance(rate_hz, (int, float)) and rate_hz > 0 and math.isfinite(rate_hz)):
-        raise ValueError(f"acceleration_psd: rate_hz must be a finite number > 0, got {rate_hz!r}")
+    _require_number("acceleration_psd: rate_hz", rate_hz, minimum=0.0, strict=True, unit="Hz")
     return _welch(values, rate_hz, segment_s, "acceleration_psd")
 
 
@@ -252,8 +268,7 @@ def acceleration_psd_from_record(values, channel: RecordedChannel, *, segment_s:
     """
     if not isinstance(channel, RecordedChannel):
         raise TypeError(f"acceleration_psd_from_record: channel must be a RecordedChannel, got {channel!r}")
-    if not (isinstance(detection, (int, float)) and math.isfinite(detection) and detection >= 0):
-        raise ValueError(f"acceleration_psd_from_record: detection must be a finite number >= 0, got {detection!r}")
+    _require_number("acceleration_psd_from_record: detection", detection, minimum=0.0)
     f, s_y = _welch(values, channel.rate_hz, segment_s, "acceleration_psd_from_record")
     per_segment = int(round(segment_s * channel.rate_hz))
     segments = (len(values) - per_segment) // (per_segment // 2) + 1  # half-overlapping
@@ -261,6 +276,87 @@ def acceleration_psd_from_record(values, channel: RecordedChannel, *, segment_s:
     detected = s_y > floor * (1.0 + detection / math.sqrt(segments))
     # S_a = (2 pi f)^(2n) (S_y - N) where detected
     return f, np.where(detected, (2.0 * math.pi * f) ** (2 * channel.integrations) * (s_y - floor), 0.0)
+
+
+def cross_spectra(acceleration, signals, rate_hz: float, *,
+                  segment_s: float = 4.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Welch auto- and cross-spectra of a true acceleration and the true signals of channels.
+
+    Args: ``acceleration`` ``(N,)`` and ``signals`` ``(N, m)`` uniformly sampled at ``rate_hz``
+    (a simulation's truth), finite; ``segment_s`` the Welch segment [s] (short segments: many of
+    them, less bias in (C)).
+    Returns: ``frequency`` ``(F,)``, ``s_aa`` ``(F,)``, ``s_ay`` ``(F, m)`` (complex),
+    ``s_yy`` ``(F, m, m)`` (complex, Hermitian), one-sided, for :func:`coherent_bound`.
+    """
+    from scipy.signal import csd
+
+    a = np.asarray(acceleration, dtype=float)
+    y = np.asarray(signals, dtype=float)
+    if y.ndim != 2 or a.ndim != 1 or len(y) != len(a):
+        raise ValueError(f"cross_spectra: acceleration must be (N,) and signals (N, m), "
+                         f"got shapes {a.shape} and {y.shape}")
+    f, s_aa = _welch(a, rate_hz, segment_s, "cross_spectra")
+    for j in range(y.shape[1]):
+        _welch(y[:, j], rate_hz, segment_s, f"cross_spectra: signal {j}")  # the same checks per column
+    options = {"fs": rate_hz, "nperseg": int(round(segment_s * rate_hz)), "detrend": "linear"}
+    m = y.shape[1]
+    s_ay = np.stack([csd(y[:, j], a, **options)[1] for j in range(m)], axis=1)  # (F, m): E[Y_j^* A]
+    s_yy = np.empty((len(f), m, m), dtype=complex)
+    for i in range(m):
+        for j in range(m):
+            s_yy[:, i, j] = csd(y[:, i], y[:, j], **options)[1]  # E[Y_i^* Y_j]
+    return f, s_aa, s_ay, s_yy
+
+
+def coherent_bound(frequency, s_aa, s_ay, s_yy, channels: Sequence[RecordedChannel],
+                   derivatives: Sequence[int] | None = None) -> float:
+    """The multichannel Wiener bound (C, module docstring) on measured cross-spectra.
+
+    Args: the outputs of :func:`cross_spectra` (``(F,)``, ``(F,)``, ``(F, m)``, ``(F, m, m)``);
+    the ``m`` channels that record the signals, in the same order (their rate, LSB and noise, in
+    the recorded quantity's SI unit; ``integrations`` is not used: the cross-spectra carry each
+    channel's relation to the acceleration); ``derivatives`` ``(m,)``: how many times each signal
+    was differentiated from what its channel records (default none). Differentiating an attitude
+    twice before the Welch estimate keeps its steep spectrum from leaking into the band where the
+    acceleration is; the noise and the aliases are then scaled by ``(2 pi f)^(2 d)`` (a
+    differentiation changes no information, only the estimate's leakage).
+    Returns: the best achievable R^2 of an acceleration estimate from the channels together.
+    """
+    f, s_a = _spectrum(frequency, s_aa)
+    s_ay, s_yy = np.asarray(s_ay), np.asarray(s_yy)
+    channels = tuple(channels)
+    m = len(channels)
+    if not channels or not all(isinstance(c, RecordedChannel) for c in channels):
+        raise TypeError(f"coherent_bound: channels must be one or more RecordedChannel, got {channels!r}")
+    if s_ay.shape != (len(f), m) or s_yy.shape != (len(f), m, m):
+        raise ValueError(f"coherent_bound: s_ay must be ({len(f)}, {m}) and s_yy ({len(f)}, {m}, {m}) for "
+                         f"{m} channels, got {s_ay.shape} and {s_yy.shape}")
+    derivatives = (0,) * m if derivatives is None else tuple(derivatives)
+    if len(derivatives) != m or not all(isinstance(d, (int, np.integer)) and d >= 0 for d in derivatives):
+        raise ValueError(f"coherent_bound: derivatives must be {m} integers >= 0, got {derivatives!r}")
+    s_yy = s_yy.copy()
+    s_ay = s_ay.copy()
+    omega = 2.0 * math.pi * f
+    for i, (ch, d) in enumerate(zip(channels, derivatives)):
+        # back to what the channel records: S / (2 pi f)^(2d)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            own = np.where(omega > 0, s_yy[:, i, i].real / omega ** (2 * d), 0.0)
+        folds = int(math.ceil(f[-1] / ch.rate_hz)) + 1
+        # N_i + A_i(f) on the diagonal, A_i the channel's own content folded into its band
+        aliased = sum(np.interp(k * ch.rate_hz - f, f, own, left=0.0, right=0.0)
+                      + np.interp(k * ch.rate_hz + f, f, own, left=0.0, right=0.0) for k in range(1, folds + 1))
+        s_yy[:, i, i] += (ch.noise_density + aliased) * omega ** (2 * d)
+        # above its Nyquist frequency the channel holds nothing: uncoupled, unit variance
+        above = f > ch.nyquist_hz
+        s_yy[above, i, :] = 0.0
+        s_yy[above, :, i] = 0.0
+        s_yy[above, i, i] = 1.0
+        s_ay[above, i] = 0.0
+    # recovered density s_ay^H S_yy^-1 s_ay, (F,); a pseudo-inverse where S_yy is singular (at f = 0
+    # a differentiated channel has no noise left)
+    solved = np.einsum("fij,fj->fi", np.linalg.pinv(s_yy, hermitian=True), s_ay)  # (F, m)
+    recovered = np.einsum("fi,fi->f", s_ay.conj(), solved).real
+    return float(np.trapezoid(np.clip(recovered, 0.0, s_a), f) / np.trapezoid(s_a, f))
 
 
 def local_fit_acceleration_std(channel: RecordedChannel, window_s: float) -> float:
@@ -278,8 +374,7 @@ def local_fit_acceleration_std(channel: RecordedChannel, window_s: float) -> flo
     if not isinstance(channel, RecordedChannel):
         raise TypeError(f"local_fit_acceleration_std: channel must be a RecordedChannel, got {channel!r}")
     n = channel.integrations
-    if not (isinstance(window_s, (int, float)) and math.isfinite(window_s) and window_s > 0):
-        raise ValueError(f"local_fit_acceleration_std: window_s must be a finite number > 0 [s], got {window_s!r}")
+    _require_number("local_fit_acceleration_std: window_s", window_s, minimum=0.0, strict=True, unit="s")
     count = int(math.floor(window_s * channel.rate_hz + 1e-9)) + 1
     if count < n + 1:
         raise ValueError(f"local_fit_acceleration_std: a {window_s:g}-s window at {channel.rate_hz:g} Hz holds "
