@@ -146,15 +146,15 @@ def _spline_reference(record, times: np.ndarray, truth: pd.DataFrame) -> dict[st
 
 
 def _flight(seed: int, stages: str, options: dict, keep: Path | None, verdicts: Path | None,
-            input_errors: bool = False) -> dict:
+            input_errors: bool = False, reconstruction: tuple[str, ...] = ()) -> dict:
     """Every measure of one flight (a worker process); its files go under ``keep`` or a temporary
     folder removed afterwards; its Table-4 verdicts with the truth to ``verdicts/<seed>.csv``."""
     try:
         if keep is not None:
-            row = _measure(seed, stages, options, Path(keep), verdicts, input_errors)
+            row = _measure(seed, stages, options, Path(keep), verdicts, input_errors, reconstruction)
         else:
             with tempfile.TemporaryDirectory(prefix="natural-") as folder:
-                row = _measure(seed, stages, options, Path(folder), verdicts, input_errors)
+                row = _measure(seed, stages, options, Path(folder), verdicts, input_errors, reconstruction)
     except Exception as exc:  # one flight's failure is a row of the table, not the end of the run
         row = {"seed": seed, "error": f"{type(exc).__name__}: {exc}"}
     if verdicts is not None:
@@ -172,20 +172,26 @@ def _score_verdicts(t4: pd.DataFrame) -> dict:
             "targeted": int(targeted.sum()), "targeted identified": int((targeted & identified).sum())}
 
 
-def rescore(folder: Path, config) -> pd.DataFrame:
+def rescore(folder: Path, config, variants: tuple[str, ...] | None = None) -> pd.DataFrame:
     """The Table-4 scores of saved verdict frames (``--verdicts``) under another
     ``IdentifiabilityConfig`` (the rule of :func:`neurofuzzy.analysis.ensemble.identifiable` on
-    the saved band, excitation, support, disagreement and variance inflation)."""
-    from neurofuzzy.analysis.ensemble import identifiable
+    the saved band, excitation, support, disagreement and variance inflation); ``variants``: the
+    reconstruction variants whose saved refits (``--reconstruction``) give the reconstruction
+    change (default ``config.reconstruction_variants``; none: no check)."""
+    from neurofuzzy.analysis.derivatives import identifiability_verdict
+    from neurofuzzy.analysis.reconstruction_sensitivity import relative_change
 
+    variants = config.reconstruction_variants if variants is None else tuple(variants)
     rows = []
     for path in sorted(folder.glob("[0-9]*.csv")):
         t4 = pd.read_csv(path, keep_default_na=False, na_values=[""])
-        flag, reason = identifiable(t4["estimate"], t4["lower"], t4["upper"], t4["excitation"], config,
-                                    extrapolated=t4["outside"].astype(str).str.len().to_numpy() > 0,
-                                    support=t4["support"].to_numpy(), disagreement=t4["disagreement"].to_numpy(),
-                                    variance_inflation=t4["variance_inflation"].to_numpy())
-        t4 = t4.assign(identifiable=flag, reason=reason)
+        t4 = t4.drop(columns=["reconstruction_change", "reconstruction_variant"], errors="ignore")
+        if variants:
+            missing = [v for v in ("refit", *variants) if v not in t4.columns]
+            if missing:
+                raise SystemExit(f"{path}: no saved refits {missing}; fly with --reconstruction {' '.join(variants)}")
+            t4 = relative_change(t4, list(variants))
+        t4 = identifiability_verdict(t4, config)
         scores = _score_verdicts(t4)
         if set(INPUT_ERROR_VARIANTS) <= set(t4.columns):
             scores.update(_score_input_errors(t4))
@@ -287,7 +293,7 @@ def _score_input_errors(t4: pd.DataFrame) -> dict:
 
 
 def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path | None = None,
-             input_errors: bool = False) -> dict:
+             input_errors: bool = False, reconstruction: tuple[str, ...] = ()) -> dict:
     import torch
 
     torch.set_num_threads(1)
@@ -297,7 +303,7 @@ def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path |
     from neurofuzzy.flight.compat import CompatOptions
     from neurofuzzy.pipeline import PipelineConfig, Truth, analyse
     from neurofuzzy.pipeline.config import RecordConfig
-    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage
+    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage, sensitivity_stage
     from neurofuzzy.simulation.family import natural_flight
     from neurofuzzy.simulation.recorder import RecorderConfig
     from neurofuzzy.simulation.simulate import simulate
@@ -363,6 +369,16 @@ def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path |
                 refits = input_error_refits(result, truth, aircraft, seed)
             t4 = t4.merge(refits, on=["derivative", "condition", "model"], how="left", validate="one_to_one")
             row.update(_score_input_errors(t4))
+        if reconstruction:  # the refits on each reconstruction variant, for --rescore to choose from
+            started = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", NeurofuzzyWarning)
+                sensitivity = sensitivity_stage(result.record, result.compat, result.coefficients, result.models,
+                                                result.analysis, config, variants=reconstruction)
+            row["sensitivity seconds"] = time.perf_counter() - started
+            keys = ["derivative", "condition", "model"]
+            t4 = t4.merge(sensitivity.table[keys + ["refit", *reconstruction]], on=keys, how="left",
+                          validate="one_to_one")
         if verdicts is not None:
             t4.to_csv(Path(verdicts) / f"{seed}.csv", index=False)
         row.update(_score_verdicts(t4))
@@ -417,15 +433,19 @@ def main(argv=None) -> int:
                         help="with --stages all: the FLM refits on true inputs/targets and SIMEX (input_error_refits)")
     parser.add_argument("--identifiability", nargs="*", default=[], metavar="KEY=VALUE",
                         help="IdentifiabilityConfig for --rescore (default the code's)")
+    parser.add_argument("--reconstruction", nargs="*", default=None, metavar="VARIANT",
+                        help="with --stages all: save the refits on these reconstruction variants; with --rescore: "
+                             "the variants of the reconstruction-sensitivity check (default the config's; "
+                             "--reconstruction alone: no check)")
     args = parser.parse_args(argv)
     if args.rescore is not None:
         from neurofuzzy.analysis.ensemble import IdentifiabilityConfig
 
         config = IdentifiabilityConfig(**{k: float(v) for k, v in (item.split("=", 1) for item in args.identifiability)})
-        scores = rescore(args.rescore, config)
+        scores = rescore(args.rescore, config, None if args.reconstruction is None else tuple(args.reconstruction))
         print(scores.to_string(index=False))
         total = scores.sum()
-        print(f"\n{config}\nidentified {total['identified']}, of them outside 15 %: {total['identified >15%']} "
+        print(f"\n{config}, variants {config.reconstruction_variants if args.reconstruction is None else args.reconstruction}\nidentified {total['identified']}, of them outside 15 %: {total['identified >15%']} "
               f"({total['identified >15%'] / max(total['identified'], 1):.0%}); targeted identified "
               f"{total['targeted identified']} / {total['targeted']}")
         _print_input_errors(total)
@@ -441,7 +461,8 @@ def main(argv=None) -> int:
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = pd.DataFrame(list(pool.map(_flight, seeds, [args.stages] * len(seeds), [options] * len(seeds),
                                           [args.keep] * len(seeds), [args.verdicts] * len(seeds),
-                                          [args.input_errors] * len(seeds))))
+                                          [args.input_errors] * len(seeds),
+                                          [tuple(args.reconstruction or ())] * len(seeds))))
     if args.csv is not None:
         rows.to_csv(args.csv, index=False)
     with pd.option_context("display.width", 250, "display.max_columns", 60, "display.float_format", "{:.3g}".format):

@@ -135,8 +135,19 @@ analysis:
     k2: [0.05, 0.1, 0.2]
     coefficients: [Cy, Cn]
     n_points: 72
-  identifiability: {max_relative_width: 0.5, min_excitation: 3.0, min_support: 10, support_steps: 2.0,
-                    max_model_disagreement: 0.1, max_variance_inflation: .inf}
+  identifiability:
+    max_relative_width: 0.5      # band width at most this fraction of |estimate|
+    min_excitation: 3.0          # the input's training range at least this many perturbation steps
+    min_support: 10              # training rows near the set point (within support_steps steps)
+    support_steps: 2.0
+    max_model_disagreement: 0.1  # FLM and FFNN within this fraction of each other
+    max_variance_inflation: .inf # of the perturbed input near the set point (.inf: no check)
+    # reconstruction sensitivity (neurofuzzy.analysis.reconstruction_sensitivity): compat and the
+    # coefficients rerun under these alternative filter settings, every model's consequents refitted
+    # on each, and a derivative that moves by more than max_reconstruction_change (relative) is
+    # "reconstruction-sensitive"; []: no check
+    reconstruction_variants: [no_moment_relation]
+    max_reconstruction_change: 0.1
   title: ''                      # empty: from the flight (aircraft, landing or climb, windshear or not)
   r2_target: 0.95                # held-out R^2 a model must reach (the paper's)
 

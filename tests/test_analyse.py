@@ -182,7 +182,17 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     # the short final's analyses extrapolate beyond the flown envelope, and say so
     assert any(w.startswith("EnvelopeWarning: ") for w in diagnostics["warnings"]["analysis"])
     assert set(diagnostics["seconds"]) == {"read", "compat", "coefficients", "models", "windshear", "analysis",
-                                           "report"}
+                                           "sensitivity", "report"}
+    # the reconstruction-sensitivity check (default: the moment relations off) refitted every model
+    sensitivity = pd.read_csv(out / "data_reconstruction_sensitivity.csv")
+    assert diagnostics["sensitivity"]["variants"] == ["no_moment_relation"]
+    assert set(sensitivity["model"]) == {"FLM", "FFNN"} and sensitivity["no_moment_relation"].notna().all()
+    table4 = pd.read_csv(out / "table4_derivatives.csv")
+    assert len(sensitivity) == len(table4)
+    # an FLM refitted on its own rows is the FLM: the change is the reconstruction's alone
+    keys = ["derivative", "condition", "model"]
+    flm = sensitivity[sensitivity["model"] == "FLM"].merge(table4, on=keys)
+    np.testing.assert_allclose(flm["refit"], flm["estimate"], rtol=1e-6, atol=1e-9)
     # what used to be lost in DataFrame.attrs: the filter's options, NIS, updates, observability
     compat = diagnostics["compat"]
     assert compat["options"]["gate_sigma"] == 5.0 and compat["updates"]["a_N"] > 100

@@ -50,6 +50,7 @@ __all__ = [
     "outside_envelope",
     "common_envelope",
     "identifiability",
+    "identifiability_verdict",
     "TABLE4_COLUMNS",
 ]
 
@@ -729,11 +730,32 @@ def identifiability(
     scale = out["estimate"].abs().groupby([out["derivative"], out["condition"]]).transform("mean")
     with np.errstate(divide="ignore", invalid="ignore"):
         out["disagreement"] = np.where(estimates.transform("size") > 1, spread / scale, np.nan)
+    return identifiability_verdict(out, config)
+
+
+def identifiability_verdict(table: pd.DataFrame, config: IdentifiabilityConfig | None = None) -> pd.DataFrame:
+    """The verdict of :func:`~neurofuzzy.analysis.ensemble.identifiable` on the columns of an
+    identifiability table (:func:`identifiability`'s, or one read back from its CSV), under
+    ``config``: ``table`` with ``identifiable`` and ``reason`` (re)set. ``support``,
+    ``variance_inflation`` and ``reconstruction_change`` enter where the table has them (NaN
+    support or inflation: not checked, as without training rows)."""
+    missing = {"estimate", "lower", "upper", "excitation", "outside", "disagreement"} - set(table.columns)
+    if missing:
+        raise ValueError(f"identifiability_verdict: the table lacks the column(s) {sorted(missing)}")
+    out = table.copy()
+
+    def column(name: str, fill: float) -> np.ndarray | None:
+        if name not in out.columns:
+            return None
+        values = out[name].to_numpy(dtype=np.float64)
+        return np.where(np.isnan(values), fill, values)
+
+    outside = out["outside"].fillna("").astype(str).str.len().to_numpy() > 0
     flag, reason = identifiable(out["estimate"], out["lower"], out["upper"], out["excitation"], config,
-                                extrapolated=np.asarray([bool(o) for o in outside]),
-                                support=None if training is None else out["support"].to_numpy(),
-                                disagreement=out["disagreement"].to_numpy(),
-                                variance_inflation=None if training is None else out["variance_inflation"].to_numpy())
+                                extrapolated=outside, support=column("support", math.inf),
+                                disagreement=out["disagreement"].to_numpy(dtype=np.float64),
+                                variance_inflation=column("variance_inflation", 0.0),
+                                reconstruction_change=column("reconstruction_change", 0.0))
     out["identifiable"] = flag
     out["reason"] = reason
     return out

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from neurofuzzy.analysis.reconstruction_sensitivity import VARIANTS
 from neurofuzzy.least_squares import fit_least_squares
 from neurofuzzy.training import fit_iterative
 
@@ -118,6 +119,10 @@ class IdentifiabilityConfig:
     condition, their spread ``max - min`` at most this fraction of the mean ``|estimate|``.
     ``max_variance_inflation``: the variance inflation of the perturbed input among the model's
     other inputs, over the training rows near the condition in the swept angle, at most this.
+    ``reconstruction_variants``: the alternative settings of the compatibility check under which
+    the reconstruction-sensitivity check refits the models
+    (:data:`neurofuzzy.analysis.reconstruction_sensitivity.VARIANTS`; empty: no check);
+    ``max_reconstruction_change``: the largest relative change of the derivative over them.
     """
 
     max_relative_width: float = 0.5
@@ -126,12 +131,18 @@ class IdentifiabilityConfig:
     support_steps: float = 2.0
     max_model_disagreement: float = 0.1
     max_variance_inflation: float = math.inf
+    reconstruction_variants: tuple[str, ...] = ("no_moment_relation",)
+    max_reconstruction_change: float = 0.1
 
     def __post_init__(self) -> None:
         for key in ("max_relative_width", "min_excitation", "min_support", "support_steps",
-                    "max_model_disagreement", "max_variance_inflation"):
+                    "max_model_disagreement", "max_variance_inflation", "max_reconstruction_change"):
             if not getattr(self, key) > 0:
                 raise ValueError(f"IdentifiabilityConfig: {key} must be positive, got {getattr(self, key)!r}")
+        unknown = [name for name in self.reconstruction_variants if name not in VARIANTS]
+        if unknown or len(set(self.reconstruction_variants)) != len(self.reconstruction_variants):
+            raise ValueError(f"IdentifiabilityConfig: reconstruction_variants must be distinct names among "
+                             f"{sorted(VARIANTS)}, got {list(self.reconstruction_variants)!r}")
 
 
 def identifiable(
@@ -145,6 +156,7 @@ def identifiable(
     support: np.ndarray | None = None,
     disagreement: np.ndarray | None = None,
     variance_inflation: np.ndarray | None = None,
+    reconstruction_change: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The identifiability rule, element-wise over ``(B,)`` arrays.
 
@@ -152,10 +164,12 @@ def identifiable(
     ``support`` (``(B,)``, optional) counts the training rows near each condition;
     ``disagreement`` (``(B,)``, optional) is the relative spread of the model kinds' estimates
     (NaN: a single kind, no check); ``variance_inflation`` (``(B,)``, optional) that of the
-    perturbed input near the condition. Returns ``(flag (B,) bool, reason (B,) str)`` with
-    reasons, in this order of precedence, ``"no ensemble"`` (NaN band), ``"extrapolated"``,
+    perturbed input near the condition; ``reconstruction_change`` (``(B,)``, optional) the
+    largest relative change of the derivative over the reconstruction variants (NaN: not
+    checked; :mod:`.reconstruction_sensitivity`). Returns ``(flag (B,) bool, reason (B,) str)``
+    with reasons, in this order of precedence, ``"no ensemble"`` (NaN band), ``"extrapolated"``,
     ``"sparse data"``, ``"input not excited"``, ``"inputs confounded"``, ``"band too wide"``,
-    ``"models disagree"`` and ``"identified"``.
+    ``"models disagree"``, ``"reconstruction-sensitive"`` and ``"identified"``.
     """
     config = config or IdentifiabilityConfig()
     estimate, lower, upper = (np.asarray(a, dtype=np.float64) for a in (estimate, lower, upper))
@@ -171,10 +185,12 @@ def identifiable(
                     else np.asarray(disagreement, dtype=np.float64) > config.max_model_disagreement)
         confounded = (np.zeros(estimate.shape, dtype=bool) if variance_inflation is None
                       else ~(np.asarray(variance_inflation, dtype=np.float64) <= config.max_variance_inflation))
+        sensitive = (np.zeros(estimate.shape, dtype=bool) if reconstruction_change is None
+                     else np.asarray(reconstruction_change, dtype=np.float64) > config.max_reconstruction_change)
     reason = np.select(
-        [no_band, outside, sparse, not_excited, confounded, too_wide, disagree],
+        [no_band, outside, sparse, not_excited, confounded, too_wide, disagree, sensitive],
         ["no ensemble", "extrapolated", "sparse data", "input not excited", "inputs confounded", "band too wide",
-         "models disagree"],
+         "models disagree", "reconstruction-sensitive"],
         default="identified",
     )
     return reason == "identified", reason

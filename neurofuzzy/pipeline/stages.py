@@ -8,6 +8,7 @@
     models_stage        12 models and their ensembles        -> ModelsStage (runs, Table 3, ensembles)
     windshear_stage     F factor (Eqs. 11-12)                -> WindshearStage (hazard, exceedances)
     analysis_stage      section VI                           -> ModelAnalysis (Table 4, paths, ...)
+    sensitivity_stage   reconstruction variants, refits      -> SensitivityStage (the verdict's changes)
     report_stage        figures, tables, report.md/.html     -> Path of report.md
 
 Every stage result carries its diagnostics as plain data (``diagnostics``), which :func:`analyse`
@@ -20,6 +21,7 @@ Run folder::
 
     config.yaml  diagnostics.json  report.md  report.html  table2_wind.csv  table3_models.csv
     table4_derivatives.csv  fig01 ... fig12  data_*.csv  report_*.csv
+    data_reconstruction_sensitivity.csv  (with analysis.identifiability.reconstruction_variants)
     process/     state.csv  processed.csv  fig1_flight_data.png  fig2_trajectory.png  fig3_heading.png
     models/      <coefficient>_<kind>/  (a training run each: config.yaml, model.pt, TensorBoard events)
 """
@@ -44,8 +46,9 @@ from tqdm.auto import tqdm
 
 from neurofuzzy._threads import torch_threads
 from neurofuzzy.analysis import figures as analysis_figures
-from neurofuzzy.analysis.derivatives import set_point_conditions, set_point_truth
+from neurofuzzy.analysis.derivatives import identifiability_verdict, set_point_conditions, set_point_truth
 from neurofuzzy.analysis.ensemble import ModelEnsemble, bootstrap_flm, ffnn_ensemble
+from neurofuzzy.analysis.reconstruction_sensitivity import TrainingRows, reconstruction_sensitivity, variant_setup
 from neurofuzzy.analysis.report import render_analysis, table2_with_truth
 from neurofuzzy.analysis.section6 import ModelAnalysis, analyse_models
 from neurofuzzy.analysis.windshear import WindshearConfig, exceedances, hazard_table
@@ -74,6 +77,7 @@ __all__ = [
     "CoefficientsStage",
     "ModelsStage",
     "WindshearStage",
+    "SensitivityStage",
     "AnalyseResult",
     "read_stage",
     "compat_stage",
@@ -81,6 +85,8 @@ __all__ = [
     "models_stage",
     "windshear_stage",
     "analysis_stage",
+    "sensitivity_stage",
+    "with_sensitivity",
     "report_stage",
     "write_processing",
     "analyse",
@@ -96,6 +102,7 @@ FILES = {
     "process": "process",
     "models": "models",
     "windshear": "data_windshear.csv",
+    "sensitivity": "data_reconstruction_sensitivity.csv",
     "exceedances": "report_table_windshear_exceedances.csv",
     "fig12": "fig12_windshear.png",
 }
@@ -191,6 +198,17 @@ class WindshearStage:
 
 
 @dataclass
+class SensitivityStage:
+    """The reconstruction-sensitivity check
+    (:func:`~neurofuzzy.analysis.reconstruction_sensitivity.reconstruction_sensitivity`): per
+    derivative, condition and model the refit on the default reconstruction (``refit``), on each
+    variant (a column each) and the largest relative change; empty without variants."""
+
+    table: pd.DataFrame
+    diagnostics: dict = field(default_factory=dict)
+
+
+@dataclass
 class AnalyseResult:
     """Everything :func:`analyse` produced; ``seconds``: wall time per stage."""
 
@@ -204,6 +222,7 @@ class AnalyseResult:
     analysis: ModelAnalysis
     report: Path
     seconds: dict[str, float] = field(default_factory=dict)
+    sensitivity: SensitivityStage | None = None
 
 
 # ----------------------------------------------------------------------------------------------
@@ -392,6 +411,55 @@ def analysis_stage(processed: pd.DataFrame, models: ModelsStage, aircraft: Aircr
                           rows=rows)
 
 
+def sensitivity_stage(read: RecordStage, compat: CompatStage, coefficients: CoefficientsStage, models: ModelsStage,
+                      analysis: ModelAnalysis, config: PipelineConfig,
+                      variants: tuple[str, ...] | None = None) -> SensitivityStage:
+    """The reconstruction-sensitivity check: the compatibility check and the coefficients rerun
+    under each variant (``variants``, default ``analysis.identifiability.reconstruction_variants``;
+    :data:`~neurofuzzy.analysis.reconstruction_sensitivity.VARIANTS`) around ``config.compat``,
+    every model's consequents refitted on its training rows of each, the set-point derivatives
+    taken again. The variants' own filter warnings are counted in the diagnostics, not repeated."""
+    variants = config.analysis.identifiability.reconstruction_variants if variants is None else tuple(variants)
+    if not variants:
+        return SensitivityStage(pd.DataFrame(), {"variants": []})
+    moment_axes = tuple(compat.diagnostics.get("moment_relation") or ())
+    processed, caught_warnings = {}, {}
+    for name in variants:
+        setup = variant_setup(name, config.compat, read.aircraft, moment_axes)
+        if setup is None:  # this record's reconstruction is the default's under the variant
+            processed[name], caught_warnings[name] = coefficients.processed, 0
+            continue
+        options, aircraft = setup
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            state = compat_stage(dataclasses.replace(read, aircraft=aircraft), options)
+            processed[name] = coefficients_stage(read, state, config.coefficients).processed
+        caught_warnings[name] = len({(w.category, str(w.message)) for w in caught})
+    training = {}
+    for label, by_coefficient in models.runs.items():
+        for coefficient, run in by_coefficient.items():
+            dataset = build_dataset(run.config, coefficients.processed)
+            training.setdefault(label, {})[coefficient] = TrainingRows(
+                dataset.time[dataset.train_index].numpy(), run.config.data.target, run.config.fit.ridge)
+    table = reconstruction_sensitivity(models.ensembles, training, coefficients.processed, processed,
+                                       analysis.set_points, config.analysis.set_point_derivatives,
+                                       aircraft=read.aircraft)
+    return SensitivityStage(table, _plain({"variants": list(variants), "warnings": caught_warnings}))
+
+
+def with_sensitivity(analysis: ModelAnalysis, sensitivity: SensitivityStage, config) -> ModelAnalysis:
+    """``analysis`` with the check's ``reconstruction_change`` and ``reconstruction_variant`` in its
+    identifiability table and the verdict taken again under ``config``
+    (:class:`~neurofuzzy.analysis.ensemble.IdentifiabilityConfig`)."""
+    if sensitivity.table.empty:
+        return analysis
+    keys = ["derivative", "condition", "model"]
+    columns = keys + ["reconstruction_change", "reconstruction_variant"]
+    table = analysis.identifiability.drop(columns=columns[3:], errors="ignore").merge(
+        sensitivity.table[columns], on=keys, how="left", validate="one_to_one")
+    return dataclasses.replace(analysis, identifiability=identifiability_verdict(table, config))
+
+
 def write_processing(out: str | Path, record: RecordStage, compat: CompatStage,
                      coefficients: CoefficientsStage) -> dict[Path, str]:
     """Write the processing stages' tables (:data:`PROCESS_FILES`: state, processed, Table 2) and
@@ -542,8 +610,20 @@ def analyse(
                                       rows=config.models.rows)
             # one EnvelopeWarning per model reaches the console; each place it sums up, here
             diagnostics["analysis"] = {"extrapolation": analysis.extrapolation.to_dict("records")}
+        sensitivity = None
+        if config.analysis.identifiability.reconstruction_variants:
+            with stage("sensitivity", "reconstruction sensitivity: compat and coefficients under the variants, "
+                                      "the models' consequents refitted") as outcome:
+                sensitivity = sensitivity_stage(record, compat, coefficients, models, analysis, config)
+                analysis = with_sensitivity(analysis, sensitivity, config.analysis.identifiability)
+                diagnostics["sensitivity"] = sensitivity.diagnostics
+                sensitivity.table.to_csv(run_dir / FILES["sensitivity"], index=False)
+                flagged = int((analysis.identifiability["reason"] == "reconstruction-sensitive").sum())
+                outcome["summary"] = (f"{len(sensitivity.diagnostics['variants'])} variant(s); "
+                                      f"{flagged} derivative(s) reconstruction-sensitive")
         with stage("report", "figures and report"):
             report = report_stage(run_dir, record, compat, coefficients, models, windshear, analysis, config, truth,
                                   process_figures)
     write_diagnostics()
-    return AnalyseResult(run_dir, config, record, compat, coefficients, models, windshear, analysis, report, seconds)
+    return AnalyseResult(run_dir, config, record, compat, coefficients, models, windshear, analysis, report, seconds,
+                         sensitivity)
