@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from neurofuzzy.analysis.ensemble import ModelEnsemble
-from neurofuzzy.analysis.phenomena import PHENOMENA, PhenomenaConfig, detect_phenomena
+from neurofuzzy.analysis.phenomena import PHENOMENA, PhenomenaConfig, detect_phenomena, reconstructed_angles
 
 B, CBAR, V = 28.86, 3.75, 75.0
 H_FREE = PhenomenaConfig().h_b_free
@@ -137,6 +137,52 @@ def test_single_models_and_missing_coefficients(path):
     assert table["found"].iloc[0] and math.isnan(table["lower"].iloc[0])
 
 
+_LOOP_NAMES = ["Cn_beta_loop", "Cy_beta_loop", "CN_alpha_loop"]
+
+
+def test_a_loop_against_an_angle_read_from_its_own_relation_is_not_identifiable(path):
+    table = detect_phenomena(_models(1.0), path, b=B, cbar=CBAR,
+                             reconstructed=reconstructed_angles({"side_force": True})).table.set_index("phenomenon")
+    # the planted Cy-beta loop is still measured (+1.0) but not found; Cn's beta loop and every other is
+    assert table.loc["Cy_beta_loop", "estimate"] == pytest.approx(1.0, rel=0.02)
+    assert not table.loc["Cy_beta_loop", "found"] and not table.loc["Cy_beta_loop", "identifiable"]
+    assert table.loc["Cy_beta_loop", "reason"] == "beta reconstructed from the Cy relation (no vane)"
+    others = table.drop(index="Cy_beta_loop")
+    assert others["found"].all() and others["identifiable"].all() and (others["reason"] == "").all()
+    assert reconstructed_angles({"side_force": False}) == {}
+    with pytest.raises(ValueError, match="side_force"):
+        reconstructed_angles({"options": {}})
+    with pytest.raises(ValueError, match="'phi'"):
+        detect_phenomena(_models(1.0), path, b=B, cbar=CBAR, reconstructed={"phi": "Cy"})
+
+
+def test_a_loop_changing_sign_under_a_reconstruction_variant_is_not_identifiable(path):
+    # variant "flipped": every loop of the opposite sign; "halved": the same sign at half the size
+    variants = {"flipped": {c: Planted(c, -1.0) for c in ("Cy", "CN")}, "halved": {c: _ensemble(c, 0.5) for c in ("Cy", "CN")}}
+    table = detect_phenomena(_models(1.0), path, b=B, cbar=CBAR, variants=variants).table.set_index("phenomenon")
+    for name, size in (("Cy_beta_loop", 1.0), ("CN_alpha_loop", 5.0)):
+        assert not table.loc[name, "found"] and not table.loc[name, "identifiable"], name
+        assert table.loc[name, "reason"] == "sign changes under reconstruction variant(s) flipped"
+        assert table.loc[name, "variant_min"] == pytest.approx(-size, rel=0.02)
+        assert table.loc[name, "variant_max"] == pytest.approx(0.5 * size, rel=0.02)
+    # the variants have no Cn model: its loop is not compared; the static phenomena never are
+    assert math.isnan(table.loc["Cn_beta_loop", "variant_min"])
+    assert table.drop(index=["Cy_beta_loop", "CN_alpha_loop"])["found"].all()
+    halved = detect_phenomena(_models(1.0), path, b=B, cbar=CBAR, variants={"halved": variants["halved"]})
+    assert halved.table.set_index("phenomenon").loc[_LOOP_NAMES, "found"].all()
+
+
+def test_a_loop_the_free_air_models_do_not_find_is_not_identifiable(path):
+    # fitted out of ground effect: no CN-alpha loop (a ground-effect stand-in), the Cy one kept
+    free_air = {"CN": _ensemble("CN", 0.0), "Cy": _ensemble("Cy", 1.0)}
+    table = detect_phenomena(_models(1.0), path, b=B, cbar=CBAR, free_air=free_air).table.set_index("phenomenon")
+    assert not table.loc["CN_alpha_loop", "found"] and not table.loc["CN_alpha_loop", "identifiable"]
+    assert table.loc["CN_alpha_loop", "reason"].startswith("not found out of ground effect (")
+    assert table.loc["CN_alpha_loop", "free_air"] == pytest.approx(0.0, abs=1e-9)
+    assert table.loc["Cy_beta_loop", "found"] and table.loc["Cy_beta_loop", "free_air"] == pytest.approx(1.0, rel=0.02)
+    assert table.loc["Cn_beta_loop", "found"] and math.isnan(table.loc["Cn_beta_loop", "free_air"])
+
+
 def test_bad_input_raises(path):
     with pytest.raises(ValueError, match="h_b"):
         detect_phenomena(_models(1.0), path.drop(columns="h_b"), b=B, cbar=CBAR)
@@ -165,22 +211,20 @@ def linear_737_flight():
     scenario = load_scenario("phenomena_crosswind_737")
     fdr, truth = simulate(scenario)
     read = read_stage(fdr, RecordConfig(aircraft=str(scenario.aircraft_path)))
-    return read, coefficients_stage(read, compat_stage(read)).processed, truth
+    compat = compat_stage(read)
+    return read, coefficients_stage(read, compat).processed, truth, compat.diagnostics
 
 
 @pytest.mark.slow
-def test_linear_737_reconstruction_has_no_time_shift_and_no_static_phenomenon(linear_737_flight, tmp_path):
+def test_linear_737_reconstruction_has_no_time_shift(linear_737_flight):
     """The recorder has no time offsets, so the reconstructed angles, their rates and the
     coefficients line up with the truth (measured best shifts 0-25 ms, against the 50-100 ms a
-    reconstruction lag would need to make the Cy-beta loop the models show); and the FLMs find
-    none of the static phenomena the linear 737 does not have."""
+    reconstruction lag would need to make the Cy-beta loop the models show)."""
     from scipy.signal import butter, sosfiltfilt
 
     from neurofuzzy.flight.coefficients import CoefficientOptions, _derivative
-    from neurofuzzy.pipeline.config import EnsemblesConfig, ModelsConfig
-    from neurofuzzy.pipeline.stages import models_stage
 
-    read, processed, truth = linear_737_flight
+    read, processed, truth, _ = linear_737_flight
     rows = processed["model_row"].to_numpy(dtype=bool)
     path = processed[rows]
     t, t_truth = path["t"].to_numpy(), truth["t"].to_numpy()
@@ -196,8 +240,29 @@ def test_linear_737_reconstruction_has_no_time_shift_and_no_static_phenomenon(li
         rate = _derivative(np.interp(t_all, t_truth, truth[angle].to_numpy()), t_all[1] - t_all[0], CoefficientOptions())
         assert abs(_best_shift(path[f"{angle}_dot"].to_numpy(), t, t_all, rate)) <= 0.05, angle
 
-    config = ModelsConfig(coefficients={"Cm": "eq1", "Cn": "eq2"}, kinds=("flm",))
-    models = models_stage(path, config, EnsemblesConfig(), runs_dir=tmp_path)
-    found = detect_phenomena(models.ensembles["FLM"], path, aircraft=read.aircraft).table.set_index("phenomenon")
-    static = ["Cnb_sideslip", "Cnb_ground", "Cndr_ground", "Cm_crosswind_ground", "Cnr_unstable"]
-    assert not found.loc[static, "found"].any(), found.loc[static, ["estimate", "lower", "upper"]]
+
+
+@pytest.mark.slow
+def test_no_false_phenomenon_on_the_linear_737(linear_737_flight, tmp_path):
+    """The linear 737 has none of the phenomena: neither the FLMs nor the FFNNs (the pipeline's
+    models and ensembles) may find one, with the loops' provenance (beta read from the Cy
+    relation) and the loop models refitted out of ground effect. Without those two rules both
+    kinds found a Cy-beta loop (FLM +0.43, FFNN +0.61) and the FFNN a CN-alpha loop (+13.4) on
+    this flight (bench/README.md, issue 11)."""
+    from neurofuzzy.pipeline.config import EnsemblesConfig, ModelsConfig
+    from neurofuzzy.pipeline.stages import models_stage
+
+    read, processed, _, compat = linear_737_flight
+    config = PhenomenaConfig()
+    path = processed[processed["model_row"].to_numpy(dtype=bool)]
+    models = ModelsConfig(coefficients={"Cm": "eq1", "CN": "eq1", "Cy": "eq2", "Cn": "eq2"})
+    fitted = models_stage(path, models, EnsemblesConfig(), runs_dir=tmp_path / "all").ensembles
+    free = processed["model_row"].to_numpy(dtype=bool) & (processed["h_b"].to_numpy() >= config.h_b_free)
+    loops = ModelsConfig(coefficients={"CN": "eq1", "Cy": "eq2", "Cn": "eq2"}, rows="free_air_row")
+    free_air = models_stage(processed.assign(free_air_row=free), loops, EnsemblesConfig(),
+                            runs_dir=tmp_path / "free").ensembles
+    for kind in ("FLM", "FFNN"):
+        table = detect_phenomena(fitted[kind], path, aircraft=read.aircraft, config=config,
+                                 reconstructed=reconstructed_angles(compat), free_air=free_air[kind]).table
+        assert list(table["phenomenon"]) == list(PHENOMENA), kind
+        assert not table["found"].any(), (kind, table[table["found"]].to_dict("records"))

@@ -35,6 +35,32 @@ The response ``C = C_0 + a sin + c cos`` gives the rate derivative ``C_xdot = c 
 A phenomenon is *found* when its estimate has the expected sign, is at least ``min_effect`` in
 size, holds on at least ``min_rows`` rows (static ones), and, for an ensemble, its band (over the
 members, widened to hold the central model's value) excludes zero. For a model without members the band is NaN and only the size counts.
+
+The band holds the models' spread on one reconstruction of the record, not the reconstruction's
+own systematic error, so two more rules make a phenomenon *identifiable* (``found`` needs both):
+
+- *Provenance.* A loop of a coefficient against an angle that the compatibility check read from
+  that coefficient's own relation is not identifiable from the record (``reconstructed``, from
+  :func:`reconstructed_angles`): the filter has no sideslip vane, so with its side-force relation
+  a_y = qbar S / m (CY0 + CYb beta + CYdr dr) (:mod:`neurofuzzy.flight.compat`) the processed beta
+  is largely a function of the processed Cy, and the phase between them is the filter's blend of
+  that relation with the kinematics, whatever the aircraft does. Measured on the crosswind decrab
+  (bench/README.md, issue 11, fourth pass): the Cy-beta loop of a linear fit is +0.18..+0.77 on
+  the linear 737 (true 0) and +0.19..+0.60 on the 737-phenomena (true +1.0) over three seeds,
+  the two aircraft within 0.17 of each other on every seed, and it scales with the relation's
+  weight (a_y noise 0.02 / 0.05 / 0.2 m/s^2: +0.14 / +0.44 / +3.0 on the linear 737).
+- *Reconstruction variants.* Where ``variants`` are given (the same coefficient models fitted on
+  the record reprocessed under other defensible settings of the reconstruction), a loop whose
+  central estimate changes sign under any of them is not identifiable; ``variant_min`` /
+  ``variant_max`` are the variants' estimates. A variant is compared only on the coefficients it
+  models. (The static phenomena are not compared: their estimates on a model without the effect
+  are zero to rounding, whose sign means nothing.)
+- *Out of ground effect.* Where ``free_air`` models are given (the same coefficient models fitted
+  on the path's rows out of ground effect only, ``h_b >= h_b_free``), a loop that they do not also
+  find (sign, size, band) is not identifiable: near the ground the flare's slow alpha_dot comes
+  with the ground effect, which a rate term can stand in for. Measured on the linear 737 (seed 5):
+  the FFNN's CN-alpha loop +13.4 [+10.9, +13.3] on all rows, +2.2 [-12.5, +1.3] out of ground
+  effect.
 """
 
 from __future__ import annotations
@@ -52,7 +78,8 @@ from neurofuzzy.analysis.ensemble import BandConfig, ModelEnsemble
 from neurofuzzy.analysis.oscillation import harmonic_response
 from neurofuzzy.flight.units import RAD_PER_DEG
 
-__all__ = ["PhenomenaConfig", "PHENOMENA", "PHENOMENA_COLUMNS", "Phenomena", "detect_phenomena"]
+__all__ = ["PhenomenaConfig", "PHENOMENA", "PHENOMENA_COLUMNS", "Phenomena", "detect_phenomena",
+           "reconstructed_angles"]
 
 #: name -> (coefficient, expected sign, what it is)
 PHENOMENA: dict[str, tuple[str, int, str]] = {
@@ -67,7 +94,8 @@ PHENOMENA: dict[str, tuple[str, int, str]] = {
 }
 #: Columns of :attr:`Phenomena.table`, in order.
 PHENOMENA_COLUMNS = ("phenomenon", "coefficient", "expected_sign", "estimate", "lower", "upper", "rows",
-                     "t_first", "t_last", "direction", "found", "description")
+                     "t_first", "t_last", "direction", "found", "identifiable", "reason", "variant_min",
+                     "variant_max", "free_air", "description")
 
 _LOOPS = {"Cn_beta_loop": ("beta", "beta_dot", "b"), "Cy_beta_loop": ("beta", "beta_dot", "b"),
           "CN_alpha_loop": ("alpha", "alpha_dot", "cbar")}
@@ -118,6 +146,28 @@ class Phenomena:
 
     table: pd.DataFrame
     histories: dict[str, pd.DataFrame]
+
+
+def reconstructed_angles(compat_diagnostics: Mapping) -> dict[str, str]:
+    """Angle -> the coefficient whose relation the compatibility check read it from, given the
+    check's diagnostics (``analyse``'s ``compat`` stage; ``reconstruct``'s attrs): ``{"beta": "Cy"}``
+    where its side-force relation ran (``side_force``), since the filter has no sideslip vane;
+    ``{}`` otherwise. The angle of attack has a vane (its normal-force relation only fills in
+    between the vane's samples), so it is never listed.
+
+    Raises ``ValueError`` when the diagnostics do not say whether the side-force relation ran."""
+    if "side_force" not in compat_diagnostics:
+        raise ValueError("reconstructed_angles: the compat diagnostics have no 'side_force' entry "
+                         f"(keys {sorted(compat_diagnostics)}); pass the compat stage's diagnostics")
+    return {"beta": "Cy"} if compat_diagnostics["side_force"] else {}
+
+
+def _check_reconstructed(reconstructed: Mapping[str, str]) -> None:
+    angles = {angle for angle, _, _ in _LOOPS.values()}
+    for angle, coefficient in reconstructed.items():
+        if angle not in angles or coefficient not in {c for c, _, _ in PHENOMENA.values()}:
+            raise ValueError(f"detect_phenomena: reconstructed maps an angle of {sorted(angles)} to a coefficient "
+                             f"of {sorted({c for c, _, _ in PHENOMENA.values()})}; got {angle!r}: {coefficient!r}")
 
 
 def _members(model: AeroModel | ModelEnsemble) -> tuple[AeroModel, list[AeroModel]]:
@@ -172,6 +222,37 @@ def _loop_damping(model: AeroModel, base: pd.DataFrame, name: str, config: Pheno
     return float(response.out_of_phase[0]) / (amplitude * config.loop_k)
 
 
+def _loop(model: AeroModel | ModelEnsemble, base: pd.DataFrame, name: str, config: PhenomenaConfig,
+          lengths: ReferenceLengths, band: BandConfig) -> tuple[float, float, float, bool]:
+    """The loop of phenomenon ``name`` of a model or ensemble: ``(estimate, lower, upper,
+    significant)``, significant = expected sign, at least ``min_effect``, band excluding zero."""
+    central, members = _members(model)
+    estimate = _loop_damping(central, base, name, config, lengths)
+    samples = np.array([_loop_damping(m, base, name, config, lengths) for m in members])  # (M,)
+    lower, upper = ((float(v[0]) for v in band.interval(samples[:, None], np.array([estimate]))) if len(samples)
+                    else (math.nan, math.nan))
+    excludes_zero = not len(samples) or lower * upper > 0
+    significant = bool(np.sign(estimate) == PHENOMENA[name][1] and abs(estimate) >= config.min_effect.get(name, 0.0)
+                       and excludes_zero)
+    return estimate, lower, upper, significant
+
+
+def _identifiability(name: str, coefficient: str, estimate: float, variant_estimates: Mapping[str, float],
+                     reconstructed: Mapping[str, str], free_air: tuple | None) -> tuple[bool, str]:
+    """Whether phenomenon ``name`` is identifiable (module docstring: provenance, reconstruction
+    variants, out of ground effect) and why not; ``free_air`` the loop of the free-air models."""
+    if name in _LOOPS and reconstructed.get(_LOOPS[name][0]) == coefficient:
+        angle = _LOOPS[name][0]
+        return False, f"{angle} reconstructed from the {coefficient} relation (no vane)"
+    flipped = [v for v, e in variant_estimates.items() if not np.sign(e) == np.sign(estimate)]
+    if flipped:
+        return False, "sign changes under reconstruction variant(s) " + ", ".join(flipped)
+    if free_air is not None and not free_air[3]:
+        return False, (f"not found out of ground effect ({free_air[0]:+.3g} [{free_air[1]:+.3g}, "
+                       f"{free_air[2]:+.3g}])")
+    return True, ""
+
+
 def detect_phenomena(
     models: Mapping[str, AeroModel | ModelEnsemble],
     path: pd.DataFrame,
@@ -180,6 +261,9 @@ def detect_phenomena(
     b: float | None = None,
     cbar: float | None = None,
     config: PhenomenaConfig | None = None,
+    reconstructed: Mapping[str, str] | None = None,
+    variants: Mapping[str, Mapping[str, AeroModel | ModelEnsemble]] | None = None,
+    free_air: Mapping[str, AeroModel | ModelEnsemble] | None = None,
 ) -> Phenomena:
     """Look for each phenomenon of :data:`PHENOMENA` in the models of one flight.
 
@@ -190,12 +274,27 @@ def detect_phenomena(
             ``beta``, ``h_b`` and ``t``).
         aircraft: anything with ``b`` and ``cbar`` [m], or ``b=`` and ``cbar=``.
         config: where and how large (default :class:`PhenomenaConfig`).
+        reconstructed: angle -> coefficient whose relation the compatibility check read the
+            angle from (:func:`reconstructed_angles`); that coefficient's loops against that angle
+            are not identifiable. Default: none.
+        variants: variant name -> coefficient -> model or ensemble (its central model is used):
+            the models fitted on the record reprocessed under that variant of the
+            reconstruction, evaluated on the same ``path`` rows; a loop whose estimate changes
+            sign under one is not identifiable. Default: none.
+        free_air: coefficient -> the same model or ensemble fitted on the rows out of ground
+            effect only; a loop of a coefficient here that it does not also find is not
+            identifiable. Default: none.
 
     Returns:
-        :class:`Phenomena`. Raises ``ValueError`` when ``path`` lacks ``t``, ``V``, ``beta`` or
-        ``h_b`` or has no rows.
+        :class:`Phenomena`; ``found`` is False where ``identifiable`` is, ``reason`` says why.
+        Raises ``ValueError`` when ``path`` lacks ``t``, ``V``, ``beta`` or ``h_b`` or has no
+        rows, or ``reconstructed`` names an angle without a loop or an unknown coefficient.
     """
     config = config or PhenomenaConfig()
+    reconstructed = dict(reconstructed or {})
+    _check_reconstructed(reconstructed)
+    variants = {name: {c: _members(m)[0] for c, m in by_coefficient.items()}
+                for name, by_coefficient in (variants or {}).items()}
     lengths = reference_lengths(aircraft, b=b, cbar=cbar)
     require_columns(path, ("t", "V", "beta", "h_b"), "detect_phenomena: the path")
     if path.empty:
@@ -211,44 +310,52 @@ def detect_phenomena(
         central, members = _members(models[coefficient])
         minimum = config.min_effect.get(name, 0.0)
         record = {"phenomenon": name, "coefficient": coefficient, "expected_sign": sign, "description": description,
-                  "rows": 0, "t_first": math.nan, "t_last": math.nan, "direction": ""}
+                  "rows": 0, "t_first": math.nan, "t_last": math.nan, "direction": "", "variant_min": math.nan,
+                  "variant_max": math.nan, "free_air": math.nan}
+        free = None
         if name in _LOOPS:
-            estimate = _loop_damping(central, base, name, config, lengths)
-            samples = np.array([_loop_damping(m, base, name, config, lengths) for m in members])  # (M,)
-            lower, upper = (band.interval(samples[:, None], np.array([estimate])) if len(samples)
-                            else (np.full(1, np.nan),) * 2)
-            record.update(estimate=estimate, lower=float(lower[0]), upper=float(upper[0]), rows=len(loop_rows),
+            estimate, lower, upper, significant = _loop(models[coefficient], base, name, config, lengths, band)
+            variant_estimates = {v: _loop_damping(by_coefficient[coefficient], base, name, config, lengths)
+                                 for v, by_coefficient in variants.items() if coefficient in by_coefficient}
+            if free_air and coefficient in free_air:
+                free = _loop(free_air[coefficient], base, name, config, lengths, band)
+                record["free_air"] = free[0]
+            record.update(estimate=estimate, lower=lower, upper=upper, rows=len(loop_rows),
                           direction="none" if estimate == 0 else ("clockwise" if estimate > 0 else "counterclockwise"))
-            excludes_zero = not len(samples) or float(lower[0]) * float(upper[0]) > 0
-            record["found"] = bool(np.sign(estimate) == sign and abs(estimate) >= minimum and excludes_zero)
-            records.append(record)
-            continue
-        rows = _rows_for(name, path, config)
-        if rows.empty:
-            records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan, "found": False})
-            continue
-        effect = _static_effect(name, central, rows, config.h_b_free, lengths)  # (n,)
-        samples = (np.stack([_static_effect(name, m, rows, config.h_b_free, lengths) for m in members])
-                   if members else np.empty((0, len(rows))))  # (M, n)
-        row_lower, row_upper = band.interval(samples, effect) if members else (np.full(len(rows), np.nan),) * 2
-        history = pd.DataFrame({"t": rows["t"].to_numpy(), "effect": effect, "lower": row_lower, "upper": row_upper})
-        histories[name] = history
-        if name == "Cnr_unstable":
-            # its rows are where the damping is unstable (lower bound above zero for an ensemble)
-            unstable = (effect > 0) & (~np.isfinite(row_lower) | (row_lower > 0))
-            effect, samples, rows = effect[unstable], samples[:, unstable], rows[unstable]
-            if not unstable.any():
-                records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan, "found": False})
-                continue
-        estimate = float(effect.mean())
-        if len(samples):
-            lower, upper = (float(v[0]) for v in band.interval(samples.mean(axis=1)[:, None], np.array([estimate])))
         else:
-            lower = upper = math.nan
-        excludes_zero = not len(samples) or lower * upper > 0
-        record.update(estimate=estimate, lower=lower, upper=upper, rows=len(rows),
-                      t_first=float(rows["t"].min()), t_last=float(rows["t"].max()),
-                      found=bool(np.sign(estimate) == sign and abs(estimate) >= minimum and excludes_zero
-                                 and len(rows) >= config.min_rows))
+            rows = _rows_for(name, path, config)
+            if rows.empty:
+                records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan, "found": False,
+                                "identifiable": False, "reason": "no rows where it applies"})
+                continue
+            effect = _static_effect(name, central, rows, config.h_b_free, lengths)  # (n,)
+            samples = (np.stack([_static_effect(name, m, rows, config.h_b_free, lengths) for m in members])
+                       if members else np.empty((0, len(rows))))  # (M, n)
+            row_lower, row_upper = band.interval(samples, effect) if members else (np.full(len(rows), np.nan),) * 2
+            histories[name] = pd.DataFrame({"t": rows["t"].to_numpy(), "effect": effect, "lower": row_lower,
+                                            "upper": row_upper})
+            if name == "Cnr_unstable":
+                # its rows are where the damping is unstable (lower bound above zero for an ensemble)
+                unstable = (effect > 0) & (~np.isfinite(row_lower) | (row_lower > 0))
+                effect, samples, rows = effect[unstable], samples[:, unstable], rows[unstable]
+                if not unstable.any():
+                    records.append({**record, "estimate": math.nan, "lower": math.nan, "upper": math.nan,
+                                    "found": False, "identifiable": True, "reason": ""})
+                    continue
+            estimate = float(effect.mean())
+            if len(samples):
+                lower, upper = (float(v[0]) for v in band.interval(samples.mean(axis=1)[:, None], np.array([estimate])))
+            else:
+                lower = upper = math.nan
+            variant_estimates = {}
+            excludes_zero = not len(samples) or lower * upper > 0
+            record.update(estimate=estimate, lower=lower, upper=upper, rows=len(rows),
+                          t_first=float(rows["t"].min()), t_last=float(rows["t"].max()))
+            significant = bool(np.sign(estimate) == sign and abs(estimate) >= minimum and excludes_zero
+                               and len(rows) >= config.min_rows)
+        identifiable, reason = _identifiability(name, coefficient, estimate, variant_estimates, reconstructed, free)
+        if variant_estimates:
+            record.update(variant_min=min(variant_estimates.values()), variant_max=max(variant_estimates.values()))
+        record.update(found=significant and identifiable, identifiable=identifiable, reason=reason)
         records.append(record)
     return Phenomena(pd.DataFrame.from_records(records, columns=PHENOMENA_COLUMNS), histories)
