@@ -5,13 +5,17 @@
 Every row is measured in this run on the same files: fit on ``jang-example4-data.trn`` (500
 rows; the FFNNs on the 400 training rows of its block split, as ``configs/mackey_glass_ffnn.yaml``),
 test RMSE on ``jang-example4-data.chk`` (used for nothing but the RMSE). Each method is run at
-several budgets (iterations, epochs, structure); every budget is fitted once cold (the first
-call in its process, imports excluded, first-call costs such as kernel warm-up included) and then
-``R`` times warm (once when the cold fit took over 5 s); the tables give the warm median and spread (min-max) of the fit seconds and,
-per RMSE level, the fastest budget that reaches it ("time to level": the peer's own plateau and
-best settings are among its budgets), once by wall and once by CPU seconds of the fitting
-process: on a shared machine the wall time also measures the other jobs, and the load changes
-between the rows (the peers run after this project's rows), so the CPU table is the fairer one.
+several budgets (iterations, epochs, structure; the structure search at its defaults and at the
+cell budgets ``max_cells`` of ``SEARCH_CELL_BUDGETS``, where it stops earlier); every budget is
+fitted once cold (the first call in its process, imports excluded, first-call costs such as
+kernel warm-up included) and then ``R`` times warm (once when the cold fit took over 5 s); the
+tables give the warm median and spread (min-max) of the fit seconds and, per RMSE level, the
+fastest budget that reaches it ("time to level": the peer's own plateau and best settings are
+among its budgets), once by wall and once by CPU seconds of the fitting process: on a shared
+machine the wall time also measures the other jobs, and the load changes between the rows (the
+peers run after this project's rows), so the CPU table is the fairer one. The verdict gives, per
+level, the fastest peer against two readings of the FLM: the search, and the fixed 3^4 grid (the
+81-rule structure of the peer anfis-toolbox's defaults, one least-squares solve, no search).
 
 Peers run in ``bench/.venv-peers`` (``--setup`` prints the commands), one subprocess per budget:
 scikit-learn ``MLPRegressor`` (16-16 tanh with L-BFGS, its documented choice for small data; and
@@ -64,6 +68,13 @@ PEER_SETUP = (
 )
 LEVELS = (0.005, 0.003, 0.002, 0.0015, 0.0013)
 FFNN_VARPRO = "FFNN 16-16 tanh varpro (L-BFGS, output solved)"
+SEARCH = "FLM StructureSearch() defaults"
+SEARCH_BUDGETED = "FLM StructureSearch(max_cells=N)"
+FIXED_GRID = "FLM fixed grid, one least-squares solve"
+# the peer anfis-toolbox's default structure: 3 functions on each of the 4 inputs, 81 rules
+PEER_STRUCTURE = "3x3x3x3"
+# cell budgets of the search's own budget rows (the default is 4096; it stops at 72 here)
+SEARCH_CELL_BUDGETS = (16, 24, 36, 48, 81)
 RMSE_TARGET, SECONDS_TARGET, SPEEDUP_TARGET = 0.0013, 0.5, 5.0
 # a budget whose cold fit takes longer than this is repeated warm once only
 _LONG_FIT = 5.0
@@ -226,18 +237,22 @@ def _ours(repeats: int, quick: bool) -> list[dict]:
     rows = [{"method": "FLM one function per input (linear regression)", "budget": None,
              **_timed(grid([1, 1, 1, 1]), predict, repeats)}]
     for counts in ([2, 2, 2, 2], [3, 3, 3, 3]):
-        rows.append({"method": "FLM fixed grid, one least-squares solve", "budget": "x".join(map(str, counts)),
+        rows.append({"method": FIXED_GRID, "budget": "x".join(map(str, counts)),
                      **_timed(grid(counts), predict, repeats)})
-    found = {}
+    for max_cells in (None, *(SEARCH_CELL_BUDGETS[:1] + SEARCH_CELL_BUDGETS[-1:] if quick
+                              else SEARCH_CELL_BUDGETS)):
+        found = {}
 
-    def search():
-        result = nf.StructureSearch().run(train)
-        found["counts"] = "x".join(str(n) for n in result.mf_counts.values())
-        return result.model
+        def search(max_cells=max_cells):
+            options = {} if max_cells is None else {"max_cells": max_cells}
+            result = nf.StructureSearch(**options).run(train)
+            found["counts"] = "x".join(str(n) for n in result.mf_counts.values())
+            return result.model
 
-    rows.append({"method": "FLM StructureSearch() defaults", "budget": None,
-                 **_timed(search, predict, repeats)})
-    rows[-1]["budget"] = found["counts"]
+        row = {"method": SEARCH if max_cells is None else SEARCH_BUDGETED, **_timed(search, predict, repeats)}
+        # the structure found, after the cell budget where there is one
+        row["budget"] = found["counts"] if max_cells is None else f"{max_cells}:{found['counts']}"
+        rows.append(row)
     x_fit, y_fit = train.train_tensors()
     for method, label, budgets in (("varpro", FFNN_VARPRO, [100, 150, 200, 300, 500, 1000]),
                                    ("lbfgs", "FFNN 16-16 tanh torch L-BFGS (fit.method lbfgs)", [300, 1000])):
@@ -258,26 +273,32 @@ def _median(values):
     return float(np.median(values))
 
 
+def _fastest(rows: list[dict], method: str, level: float, clock: str = "walls"):
+    """``(warm median, row)`` of the fastest budget of ``method`` (``clock``: ``"walls"`` or
+    ``"cpus"``) whose RMSE reaches ``level``; ``None`` where none does."""
+    reached = [(_median(r[clock]), i, r) for i, r in enumerate(rows)
+               if r["method"] == method and "error" not in r and r["rmse"] <= level]
+    return min(reached)[::2] if reached else None
+
+
 def _time_to(rows: list[dict], method: str, level: float, clock: str = "walls"):
-    """Fastest warm median (``clock``: ``"walls"`` or ``"cpus"``) among the budgets of ``method``
-    whose RMSE reaches ``level``."""
-    times = [_median(r[clock]) for r in rows if r["method"] == method and "error" not in r
-             and r["rmse"] <= level]
-    return min(times) if times else None
+    """Fastest warm median among the budgets of ``method`` whose RMSE reaches ``level``."""
+    fastest = _fastest(rows, method, level, clock)
+    return None if fastest is None else fastest[0]
 
 
 def _tables(rows: list[dict]) -> str:
-    head = (f"{'method':<46}{'budget':>8}{'test RMSE':>11}{'cold s':>9}{'warm s median [min-max]':>27}"
+    head = (f"{'method':<46}{'budget':>12}{'test RMSE':>11}{'cold s':>9}{'warm s median [min-max]':>27}"
             f"{'cpu s':>8}")
     lines = ["Every budget (warm: median over the repeats)", head, "-" * len(head)]
     for r in rows:
         budget = "-" if r["budget"] is None else str(r["budget"])
         if "error" in r:
-            lines.append(f"{r['method'][:45]:<46}{budget:>8}  failed: {r['error']}")
+            lines.append(f"{r['method'][:45]:<46}{budget:>12}  failed: {r['error']}")
             continue
         walls = r["walls"]
         spread = f"{_median(walls):.4f} [{min(walls):.4f}-{max(walls):.4f}]"
-        lines.append(f"{r['method'][:45]:<46}{budget:>8}{r['rmse']:>11.5f}{r['cold']:>9.3f}{spread:>27}"
+        lines.append(f"{r['method'][:45]:<46}{budget:>12}{r['rmse']:>11.5f}{r['cold']:>9.3f}{spread:>27}"
                      f"{_median(r['cpus']):>8.3f}")
     methods = list(dict.fromkeys(r["method"] for r in rows))
     for clock, words in (("walls", "wall"), ("cpus", "CPU")):
@@ -291,40 +312,56 @@ def _tables(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _reading(rows: list[dict], label: str, method: str, level: float, clock: str, peer: tuple | None,
+             budget=None) -> str:
+    """``label time: ratio to the fastest peer (target verdict)`` for one of this project's rows;
+    ``budget``: only the row of that budget."""
+    if budget is not None:
+        rows = [r for r in rows if r["method"] != method or r["budget"] == budget]
+    fastest = _fastest(rows, method, level, clock)
+    if fastest is None:
+        return f"{label}: does not reach it"
+    mine, row = fastest
+    label = f"{label} ({row['budget']})"
+    if peer is None:
+        return f"{label} {mine:.4f} s"
+    ratio = peer[0] / mine
+    verdict = "met" if ratio >= SPEEDUP_TARGET else "NOT met"
+    return f"{label} {mine:.4f} s = {ratio:.1f}x ({verdict})"
+
+
 def _verdict(rows: list[dict]) -> str:
-    search = next(r for r in rows if r["method"].startswith("FLM StructureSearch"))
+    """The issue's targets: the default search's RMSE and seconds; per RMSE level the time of the
+    fastest peer against two readings of this project's FLM, the search (the default, and the
+    fastest of its cell budgets that reaches the level) and the fixed grid at the peer's own
+    81-rule structure (one least-squares solve, no search); the FFNN against MLPRegressor."""
+    search = next(r for r in rows if r["method"] == SEARCH)
     warm = _median(search["walls"])
     lines = [
         f"default search: test RMSE {search['rmse']:.5f} (target <= {RMSE_TARGET}: "
         f"{'met' if search['rmse'] <= RMSE_TARGET else 'NOT met'}), {warm:.3f} s warm wall, "
         f"{_median(search['cpus']):.3f} s CPU, {search['cold']:.3f} s cold (target < {SECONDS_TARGET} s: "
         f"{'met' if warm < SECONDS_TARGET else 'NOT met'} on the wall median)",
+        f"time to each RMSE level against the fastest peer at its best budget (target >= "
+        f"{SPEEDUP_TARGET:.0f}x the peer's time):",
     ]
     peers = sorted({r["method"] for r in rows if r.get("peer")})
-    ours = "FLM StructureSearch() defaults"
-    flm = sorted({r["method"] for r in rows if r["method"].startswith("FLM")})
     mlp = "sklearn MLPRegressor 16-16 tanh lbfgs"
     for clock, words in (("walls", "wall"), ("cpus", "CPU")):
         lines.append(f"-- by warm median {words} seconds")
         for level in LEVELS:
-            mine = _time_to(rows, ours, level, clock)
             best = [(t, m) for m in peers if (t := _time_to(rows, m, level, clock)) is not None]
-            if mine is None:
-                continue
-            if not best:
-                lines.append(f"RMSE <= {level}: the search {mine:.3f} s; no peer reaches it")
-                continue
-            t, m = min(best)
-            lines.append(f"RMSE <= {level}: the search {mine:.3f} s, fastest peer {m} {t:.3f} s: "
-                         f"{t / mine:.1f}x (target >= {SPEEDUP_TARGET:.0f}x: "
-                         f"{'met' if t / mine >= SPEEDUP_TARGET else 'NOT met'})")
-        for level in LEVELS:
-            mine = [(t, m) for m in flm if (t := _time_to(rows, m, level, clock)) is not None]
-            best = [(t, m) for m in peers if (t := _time_to(rows, m, level, clock)) is not None]
-            if mine and best:
-                (t_mine, m_mine), (t, m) = min(mine), min(best)
-                lines.append(f"RMSE <= {level}: fastest FLM row ({m_mine}) {t_mine:.4f} s, fastest peer "
-                             f"{t:.3f} s: {t / t_mine:.1f}x")
+            peer = min(best) if best else None
+            head = (f"RMSE <= {level}: fastest peer {peer[1]} {peer[0]:.3f} s" if peer
+                    else f"RMSE <= {level}: no peer reaches it")
+            readings = [
+                _reading(rows, "the search, defaults", SEARCH, level, clock, peer),
+                _reading(rows, "the search at its fastest cell budget max_cells:structure",
+                         SEARCH_BUDGETED, level, clock, peer),
+                _reading(rows, "the FLM at the peer's own 81-rule structure, one solve, no search",
+                         FIXED_GRID, level, clock, peer, budget=PEER_STRUCTURE),
+            ]
+            lines += [head] + [f"    {reading}" for reading in readings]
         mine, theirs = _time_to(rows, FFNN_VARPRO, 0.003, clock), _time_to(rows, mlp, 0.003, clock)
         if mine is not None and theirs is not None:
             lines.append(f"FFNN RMSE <= 0.003: varpro {mine:.3f} s, MLPRegressor {theirs:.3f} s "

@@ -1,6 +1,6 @@
 """Structure search: robustness to its options, known structure at 13 x 20,000, thread pool.
 
-    .venv/bin/python bench/structure_search.py [--threads N] [--skip-synthetic] [--skip-pool]
+    .venv/bin/python bench/structure_search.py [--threads N] [--skip-synthetic] [--skip-pool] [--skip-val-lattice]
 
 Prints three tables, every number measured in this run (wall and CPU seconds of this process;
 on a shared machine the wall time also measures the other jobs):
@@ -18,11 +18,16 @@ on a shared machine the wall time also measures the other jobs):
 3. The thread pool: two candidate fits one after the other against two threads, at growing fit
    sizes (estimated flops, ``_FitScorer.cost``), the measurement behind
    ``structure._PARALLEL_MIN_FLOPS``; and the whole search with ``n_jobs=1`` and 2.
+4. ``score="val"`` on Mackey-Glass against every grid it could reach: all grids of 16 to 300
+   cells fitted on the 400 training rows at the val search's ridge, ranked by their R^2 on the
+   validation blocks (what the val search sees), with their test RMSE: whether the val search's
+   choice is limited by its 400 rows or by its greedy path.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import os
 import statistics
@@ -44,6 +49,8 @@ from neurofuzzy.errors import FitWarning  # noqa: E402
 
 DATA = REPO.parent / "shared" / "data" / "mackey-glass"
 COLUMNS = ["x_tm18", "x_tm12", "x_tm6", "x_t", "x_tp6"]
+# section 4: the cell counts of the grids fitted for the val search's lattice
+VAL_LATTICE_CELLS = (16, 300)
 CONFIGURED = dict(score="cv", n_folds=5, min_gain=1e-6, max_cells=1024, max_mfs=8, ridge=1e-8)
 SETTINGS = [
     {},
@@ -95,6 +102,45 @@ def _mackey_glass() -> str:
         lines.append(f"{name[:57]:<58}{counts:>11}{rmse:>11.5f}{result.stop_reason:>10}{wall:>9.3f}{cpu:>8.3f}")
     lines.append(f"over the {len(rmses)} settings: median test RMSE {statistics.median(rmses):.5f}, "
                  f"worst {max(rmses):.5f} ({SETTINGS[int(np.argmax(rmses))] or 'defaults'})")
+    return "\n".join(lines)
+
+
+def _val_lattice() -> str:
+    """Every grid the ``score="val"`` search could reach on Mackey-Glass, fitted on the 400
+    training rows at the val search's ridge and scored on the validation blocks: where the val
+    search's choice ranks among them by its own score, and the test RMSE of the best of them."""
+    train = nf.FlightDataset(DATA / "jang-example4-data.trn", COLUMNS[:4], COLUMNS[4], columns=COLUMNS)
+    test = nf.FlightDataset(DATA / "jang-example4-data.chk", COLUMNS[:4], COLUMNS[4], columns=COLUMNS,
+                            split=None)
+    result = nf.StructureSearch(score="val").run(train)
+    x, y = train.train_tensors()
+    x_val, y_val = train.val_tensors()
+    chosen = tuple(result.mf_counts.values())
+    scored = []  # (1 - R^2 on the validation blocks, test RMSE, counts)
+    for counts in itertools.product(range(1, 9), repeat=4):
+        if not VAL_LATTICE_CELLS[0] <= math.prod(counts) <= VAL_LATTICE_CELLS[1]:
+            continue
+        model = nf.FuzzyLogicModel(4, list(counts), x_min=train.x_min, x_max=train.x_max)
+        nf.fit_least_squares(model, x, y, ridge=result.ridge)
+        with torch.no_grad():
+            val = 1.0 - nf.r2_score(model(x_val), y_val).item()
+            rmse = float(((model(test.x) - test.y) ** 2).mean().sqrt())
+        scored.append((val, rmse, counts))
+    scored.sort()
+    rank = next(i for i, (_, _, counts) in enumerate(scored) if counts == chosen) + 1
+    logs = np.log(np.array([(val, rmse) for val, rmse, _ in scored]))
+    by_test = min(scored, key=lambda item: item[1])
+    head = f"{'grid':<18}{'1 - val R^2':>13}{'test RMSE':>11}"
+    lines = [f"4. score=val on Mackey-Glass: the {len(scored)} grids of {VAL_LATTICE_CELLS[0]} to "
+             f"{VAL_LATTICE_CELLS[1]} cells fitted on the 400 training rows (ridge {result.ridge:g}, the "
+             "val search's), ranked by the validation blocks' score", head, "-" * len(head)]
+    for val, rmse, counts in scored[:5] + [next(item for item in scored if item[2] == chosen)]:
+        name = "x".join(map(str, counts)) + (" (search)" if counts == chosen else "")
+        lines.append(f"{name:<18}{val:>13.3e}{rmse:>11.5f}")
+    lines += [f"the val search's {'x'.join(map(str, chosen))} ranks {rank} of {len(scored)} by the "
+              f"validation score; the best grid by test RMSE is {'x'.join(map(str, by_test[2]))} "
+              f"({by_test[1]:.5f}); correlation of log(1 - val R^2) and log test RMSE "
+              f"{np.corrcoef(logs[:, 0], logs[:, 1])[0, 1]:.3f}"]
     return "\n".join(lines)
 
 
@@ -178,6 +224,7 @@ def main() -> int:
     parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
     parser.add_argument("--skip-synthetic", action="store_true")
     parser.add_argument("--skip-pool", action="store_true")
+    parser.add_argument("--skip-val-lattice", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     warnings.simplefilter("ignore", FitWarning)
@@ -188,6 +235,9 @@ def main() -> int:
     if not args.skip_pool:
         print()
         print(_pool())
+    if not args.skip_val_lattice:
+        print()
+        print(_val_lattice())
     print(f"(load average at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     return 0
 
