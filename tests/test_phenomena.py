@@ -130,6 +130,20 @@ def test_a_band_that_spans_zero_is_not_found(path):
     assert table.loc["Cy_beta_loop", "found"]
 
 
+def test_a_band_many_times_wider_than_its_value_is_not_identifiable(path):
+    # members from 1 to 8 times the planted effect: the band excludes zero but is 7 times wider
+    models = _models(1.0)
+    models["Cn"] = ModelEnsemble([Planted("Cn", s) for s in (1.0, 2.0, 4.0, 8.0)], central=Planted("Cn", 1.0))
+    table = detect_phenomena(models, path, b=B, cbar=CBAR).table.set_index("phenomenon")
+    for name in ("Cnb_ground", "Cndr_ground", "Cn_beta_loop"):
+        assert table.loc[name, "lower"] * table.loc[name, "upper"] > 0, name
+        assert not table.loc[name, "found"] and table.loc[name, "reason"].startswith("band too wide"), name
+    loose = detect_phenomena(models, path, b=B, cbar=CBAR, config=PhenomenaConfig(max_relative_width=10.0))
+    assert loose.table.set_index("phenomenon").loc["Cnb_ground", "found"]
+    with pytest.raises(ValueError, match="max_relative_width"):
+        PhenomenaConfig(max_relative_width=0.0)
+
+
 def test_single_models_and_missing_coefficients(path):
     models = {"Cy": Planted("Cy")}
     table = detect_phenomena(models, path, b=B, cbar=CBAR).table

@@ -15,6 +15,13 @@ area the ``beta_dot`` damping. Writing the response as ``C = C_0 + beta_A a sin(
 so a clockwise loop (``A < 0``) means ``C_beta_dot > 0`` and a counterclockwise loop ``C_beta_dot
 < 0`` (the paper's sign rule for Fig. 11), and ``C_beta_dot = -A / (pi beta_A^2 k2)``. The
 integral is the periodic trapezoid rule over ``n_points`` phases (exact for harmonics below it).
+
+Limits: a loop is the model's, not necessarily the aircraft's. Where the compatibility check read
+beta from the side-force relation (no sideslip vane), the processed beta is largely a function of
+the processed C_y, and the C_y loop's area is the filter's blend of that relation with the
+kinematics: on the crosswind decrab it is the same on the linear 737 (no beta-dot term) as on the
+737-phenomena (CYbdot +1.0). :func:`neurofuzzy.analysis.phenomena.detect_phenomena` calls such a
+loop not identifiable (:func:`~neurofuzzy.analysis.phenomena.reconstructed_angles`).
 """
 
 from __future__ import annotations

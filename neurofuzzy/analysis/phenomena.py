@@ -37,7 +37,13 @@ size, holds on at least ``min_rows`` rows (static ones), and, for an ensemble, i
 members, widened to hold the central model's value) excludes zero. For a model without members the band is NaN and only the size counts.
 
 The band holds the models' spread on one reconstruction of the record, not the reconstruction's
-own systematic error, so two more rules make a phenomenon *identifiable* (``found`` needs both):
+own systematic error, so more rules make a phenomenon *identifiable* (``found`` needs all):
+
+- *Band width.* For an ensemble, the band at most ``max_relative_width`` times ``|estimate|`` wide
+  (the derivatives' rule, :class:`~neurofuzzy.analysis.ensemble.IdentifiabilityConfig`): a band
+  excluding zero but many times wider than the value does not measure it. Measured on the linear
+  737 (seed 23): the FLM's Cnr turned "unstable" +0.029 [+0.028, +1.09] over the last 2.5 s
+  before touchdown, in its second hdot cell, where the members reach +1.3.
 
 - *Provenance.* A loop of a coefficient against an angle that the compatibility check read from
   that coefficient's own relation is not identifiable from the record (``reconstructed``, from
@@ -74,7 +80,7 @@ import pandas as pd
 
 from neurofuzzy._tables import require_columns
 from neurofuzzy.analysis.derivatives import AeroModel, ReferenceLengths, derivative, evaluate, reference_lengths
-from neurofuzzy.analysis.ensemble import BandConfig, ModelEnsemble
+from neurofuzzy.analysis.ensemble import BandConfig, IdentifiabilityConfig, ModelEnsemble
 from neurofuzzy.analysis.oscillation import harmonic_response
 from neurofuzzy.flight.units import RAD_PER_DEG
 
@@ -114,7 +120,9 @@ class PhenomenaConfig:
     ``beta_large_deg``: |beta| of the crosswind rows; ``h_b_ground``/``h_b_free``: in and out of
     ground effect; ``min_rows``: rows a static phenomenon needs; ``min_effect``: name -> smallest
     |estimate| called found (per rad, or per unit non-dimensional rate); ``loop_amplitude_deg``,
-    ``loop_k``, ``n_points``: the hysteresis motions; ``band``: the ensemble band (default 5-95 %).
+    ``loop_k``, ``n_points``: the hysteresis motions; ``band``: the ensemble band (default 5-95 %);
+    ``max_relative_width``: the widest band, as a fraction of ``|estimate|``, of an identifiable
+    phenomenon (default the derivatives' ``IdentifiabilityConfig.max_relative_width``).
     """
 
     beta_large_deg: float = 3.0
@@ -126,13 +134,17 @@ class PhenomenaConfig:
     loop_k: float = 0.1
     n_points: int = 32
     band: BandConfig | None = None
+    max_relative_width: float = field(default_factory=lambda: IdentifiabilityConfig().max_relative_width)
 
     def __post_init__(self) -> None:
         if not 0 < self.h_b_ground < self.h_b_free:
             raise ValueError(f"PhenomenaConfig: need 0 < h_b_ground < h_b_free, got {self.h_b_ground!r}, "
                              f"{self.h_b_free!r}")
-        if not self.beta_large_deg > 0 or not self.loop_amplitude_deg > 0 or not self.loop_k > 0:
-            raise ValueError("PhenomenaConfig: beta_large_deg, loop_amplitude_deg and loop_k must be positive")
+        if (not self.beta_large_deg > 0 or not self.loop_amplitude_deg > 0 or not self.loop_k > 0
+                or not self.max_relative_width > 0):
+            raise ValueError("PhenomenaConfig: beta_large_deg, loop_amplitude_deg, loop_k and max_relative_width "
+                             f"must be positive, got {self.beta_large_deg!r}, {self.loop_amplitude_deg!r}, "
+                             f"{self.loop_k!r}, {self.max_relative_width!r}")
         unknown = sorted(set(self.min_effect) - set(PHENOMENA))
         if unknown:
             raise ValueError(f"PhenomenaConfig: min_effect names {unknown} are not phenomena {sorted(PHENOMENA)}")
@@ -237,13 +249,19 @@ def _loop(model: AeroModel | ModelEnsemble, base: pd.DataFrame, name: str, confi
     return estimate, lower, upper, significant
 
 
-def _identifiability(name: str, coefficient: str, estimate: float, variant_estimates: Mapping[str, float],
-                     reconstructed: Mapping[str, str], free_air: tuple | None) -> tuple[bool, str]:
-    """Whether phenomenon ``name`` is identifiable (module docstring: provenance, reconstruction
-    variants, out of ground effect) and why not; ``free_air`` the loop of the free-air models."""
+def _identifiability(name: str, coefficient: str, interval: tuple[float, float, float],
+                     variant_estimates: Mapping[str, float], reconstructed: Mapping[str, str],
+                     free_air: tuple | None, config: PhenomenaConfig) -> tuple[bool, str]:
+    """Whether phenomenon ``name`` is identifiable (module docstring: band width, provenance,
+    reconstruction variants, out of ground effect) and why not; ``interval`` its ``(estimate,
+    lower, upper)``, ``free_air`` the loop of the free-air models."""
+    estimate, lower, upper = interval
     if name in _LOOPS and reconstructed.get(_LOOPS[name][0]) == coefficient:
         angle = _LOOPS[name][0]
         return False, f"{angle} reconstructed from the {coefficient} relation (no vane)"
+    # (upper - lower) <= max_relative_width |estimate|
+    if np.isfinite(lower) and np.isfinite(upper) and upper - lower > config.max_relative_width * abs(estimate):
+        return False, f"band too wide ({upper - lower:.3g} against |estimate| {abs(estimate):.3g})"
     flipped = [v for v, e in variant_estimates.items() if not np.sign(e) == np.sign(estimate)]
     if flipped:
         return False, "sign changes under reconstruction variant(s) " + ", ".join(flipped)
@@ -353,7 +371,8 @@ def detect_phenomena(
                           t_first=float(rows["t"].min()), t_last=float(rows["t"].max()))
             significant = bool(np.sign(estimate) == sign and abs(estimate) >= minimum and excludes_zero
                                and len(rows) >= config.min_rows)
-        identifiable, reason = _identifiability(name, coefficient, estimate, variant_estimates, reconstructed, free)
+        identifiable, reason = _identifiability(name, coefficient, (estimate, lower, upper), variant_estimates,
+                                                reconstructed, free, config)
         if variant_estimates:
             record.update(variant_min=min(variant_estimates.values()), variant_max=max(variant_estimates.values()))
         record.update(found=significant and identifiable, identifiable=identifiable, reason=reason)
