@@ -254,8 +254,11 @@ def acceleration_psd_from_record(values, channel: RecordedChannel, *, segment_s:
     relative standard error of about ``1 / sqrt(K)``); without the test, the floor's
     fluctuations, weighted by ``(2 pi f)^(2n)``, would pass for acceleration near the Nyquist
     frequency. Content the record cannot tell from its noise is counted as none, and what the
-    record aliased into its band as signal, so the bound on this spectrum is an upper one: the
-    acceleration hidden under the floor would add to the denominator of (B), with little gain.
+    record aliased into its band as signal, so the bound on this spectrum is meant as an upper
+    one: the acceleration hidden under the floor would add to the denominator of (B), with little
+    gain. It is so only roughly: on the natural flights (``bench/acceleration_bound.py``, 48-131 s
+    records) it is above the truth's bound on 21 / 22 / 24 of 24 flights in roll / pitch / yaw,
+    by a median 0.05 / 0.23 / 0.24.
     On a simulated Gaussian record (tests/test_information.py: 128-512 s at 4 Hz, attitude roll-off
     f^-6 from 0.4 Hz, 0.1-deg noise) the true bound is 0.49 and this one 0.50-0.76 over seeds
     and segments of 16-32 s: an upper bound, loose where much of the acceleration is under the
