@@ -40,11 +40,11 @@ The band holds the models' spread on one reconstruction of the record, not the r
 own systematic error, so more rules make a phenomenon *identifiable* (``found`` needs all):
 
 - *Band width.* For an ensemble, the band at most ``max_relative_width`` times ``|estimate|`` wide
-  (the derivatives' rule, :class:`~neurofuzzy.analysis.ensemble.IdentifiabilityConfig`): a band
-  excluding zero but many times wider than the value does not measure it. Measured on the linear
+  (the derivatives' rule, :class:`~neurofuzzy.analysis.ensemble.IdentifiabilityConfig`), or times
+  ``min_effect`` where the estimate is smaller (a band that resolves "smaller than called found"
+  identifies that): a band excluding zero but many times wider than the value does not measure it. Measured on the linear
   737 (seed 23): the FLM's Cnr turned "unstable" +0.029 [+0.028, +1.09] over the last 2.5 s
   before touchdown, in its second hdot cell, where the members reach +1.3.
-
 - *Provenance.* A loop of a coefficient against an angle that the compatibility check read from
   that coefficient's own relation is not identifiable from the record (``reconstructed``, from
   :func:`reconstructed_angles`): the filter has no sideslip vane, so with its side-force relation
@@ -52,9 +52,10 @@ own systematic error, so more rules make a phenomenon *identifiable* (``found`` 
   is largely a function of the processed Cy, and the phase between them is the filter's blend of
   that relation with the kinematics, whatever the aircraft does. Measured on the crosswind decrab
   (bench/README.md, issue 11, fourth pass): the Cy-beta loop of a linear fit is +0.18..+0.77 on
-  the linear 737 (true 0) and +0.19..+0.60 on the 737-phenomena (true +1.0) over three seeds,
-  the two aircraft within 0.17 of each other on every seed, and it scales with the relation's
-  weight (a_y noise 0.02 / 0.05 / 0.2 m/s^2: +0.14 / +0.44 / +3.0 on the linear 737).
+  the linear 737 (true 0) and +0.19..+0.60 on the 737-phenomena (true +1.0) over three seeds; the
+  737-phenomena's less the linear 737's is -0.93..+0.07 over the seeds and the filter settings
+  tried, never near the +1.0 by which the truths differ; and it scales with the relation's weight
+  (a_y noise 0.02 / 0.05 / 0.2 m/s^2: +0.14 / +0.44 / +3.0 on the linear 737, seed 5).
 - *Reconstruction variants.* Where ``variants`` are given (the same coefficient models fitted on
   the record reprocessed under other defensible settings of the reconstruction), a loop whose
   central estimate changes sign under any of them is not identifiable; ``variant_min`` /
@@ -121,8 +122,8 @@ class PhenomenaConfig:
     ground effect; ``min_rows``: rows a static phenomenon needs; ``min_effect``: name -> smallest
     |estimate| called found (per rad, or per unit non-dimensional rate); ``loop_amplitude_deg``,
     ``loop_k``, ``n_points``: the hysteresis motions; ``band``: the ensemble band (default 5-95 %);
-    ``max_relative_width``: the widest band, as a fraction of ``|estimate|``, of an identifiable
-    phenomenon (default the derivatives' ``IdentifiabilityConfig.max_relative_width``).
+    ``max_relative_width``: the widest band, as a fraction of ``max(|estimate|, min_effect)``, of an
+    identifiable phenomenon (default the derivatives' ``IdentifiabilityConfig.max_relative_width``).
     """
 
     beta_large_deg: float = 3.0
@@ -259,9 +260,10 @@ def _identifiability(name: str, coefficient: str, interval: tuple[float, float, 
     if name in _LOOPS and reconstructed.get(_LOOPS[name][0]) == coefficient:
         angle = _LOOPS[name][0]
         return False, f"{angle} reconstructed from the {coefficient} relation (no vane)"
-    # (upper - lower) <= max_relative_width |estimate|
-    if np.isfinite(lower) and np.isfinite(upper) and upper - lower > config.max_relative_width * abs(estimate):
-        return False, f"band too wide ({upper - lower:.3g} against |estimate| {abs(estimate):.3g})"
+    # (upper - lower) <= max_relative_width max(|estimate|, min_effect)
+    scale = max(abs(estimate), config.min_effect.get(name, 0.0))
+    if np.isfinite(lower) and np.isfinite(upper) and upper - lower > config.max_relative_width * scale:
+        return False, f"band too wide ({upper - lower:.3g} against {scale:.3g})"
     flipped = [v for v, e in variant_estimates.items() if not np.sign(e) == np.sign(estimate)]
     if flipped:
         return False, "sign changes under reconstruction variant(s) " + ", ".join(flipped)
