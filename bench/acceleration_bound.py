@@ -29,7 +29,8 @@ axis (``p_dot`` from the recorded ``phi``, ``q_dot`` from ``theta``, ``r_dot`` f
   (fused only) every fused channel without quantisation or noise, at its rate and at 16 Hz
   (what is left is the Welch estimate's own resolution);
 - ``fused + null``: the fused bound with an independent white channel beside (its gain is the
-  estimate's upward bias per channel, about ``(1 - R^2) / segments``).
+  estimate's upward bias per channel, about ``(1 - R^2) / segments``), and ``fused debiased``:
+  the fused bound less that gain times its channels (a rough correction, printed only).
 
 The single-channel bound holds any attitude-only estimate (the spline); the filter, which also
 reads the accelerometers and the surfaces through its moment relations, is held by the fused
@@ -263,17 +264,31 @@ def _percentiles(rows: pd.DataFrame, columns) -> pd.DataFrame:
                          "worst": rows[columns].min()})
 
 
+def _debiased(rows: pd.DataFrame) -> pd.DataFrame:
+    """``rows`` with the fused bound less its estimated upward bias, ``m`` times the null
+    channel's gain for the axis's ``m`` channels (``fused debiased``), and the coefficient bound
+    on it (``C bound debiased``): a rough correction, the bias taken as the same per channel."""
+    out = rows.copy()
+    for axis, (_, c, _, _) in AXES.items():
+        gain = rows[f"{axis} fused + null"] - rows[f"{axis} fused bound"]
+        out[f"{axis} fused debiased"] = rows[f"{axis} fused bound"] - len(FUSED[axis]) * gain
+        out[f"{c} bound debiased"] = 1.0 - (1.0 - out[f"{axis} fused debiased"]) * rows[f"{c} share"]
+    return out
+
+
 def report(rows: pd.DataFrame) -> None:
     """The tables of the module docstring."""
     pd.set_option("display.width", 200)
     pd.set_option("display.float_format", "{:.3f}".format)
+    rows = _debiased(rows)
     for axis, (_, c, _, _) in AXES.items():
         columns = [f"{axis} {k}" for k in ("bound", "lost", "record bound", "record bound (plain)", "fused bound",
-                                           "fused + null", "filter", "spline")]
-        print(f"\n{axis} ({len(rows)} flights)\n{_percentiles(rows, columns + [c, f'{c} bound', f'{c} share']).to_string()}")
+                                           "fused + null", "fused debiased", "filter", "spline")]
+        table = _percentiles(rows, columns + [c, f"{c} bound", f"{c} bound debiased", f"{c} share"])
+        print(f"\n{axis} ({len(rows)} flights)\n{table.to_string()}")
         for estimate in ("filter", "spline"):
             counts = [f"{int((rows[f'{axis} {estimate}'] <= rows[f'{axis} {b}']).sum())} / {len(rows)} within the {b}"
-                      for b in ("bound", "fused bound")]
+                      for b in ("bound", "fused bound", "fused debiased")]
             print(f"{estimate}: " + ", ".join(counts))
         over = rows.loc[rows[f"{axis} filter"] > rows[f"{axis} fused bound"], ["seed", f"{axis} filter", f"{axis} fused bound"]]
         if len(over):
@@ -281,9 +296,9 @@ def report(rows: pd.DataFrame) -> None:
         gap = rows.assign(gap=rows[f"{axis} fused bound"] - rows[f"{axis} filter"]).nlargest(5, "gap")
         print(f"largest gaps, fused bound - filter:\n"
               f"{gap[['seed', 'aircraft', 'story', 'turbulence', f'{axis} filter', f'{axis} fused bound', c, f'{c} bound']].to_string(index=False)}")
-        print(f"{c} bound >= 0.9 on {int((rows[f'{c} bound'] >= 0.9).sum())} / {len(rows)}, >= 0.8 on "
-              f"{int((rows[f'{c} bound'] >= 0.8).sum())}; processed {c} within its bound on "
-              f"{int((rows[c] <= rows[f'{c} bound']).sum())}")
+        for bound in (f"{c} bound", f"{c} bound debiased"):
+            print(f"{bound} >= 0.9 on {int((rows[bound] >= 0.9).sum())} / {len(rows)}, >= 0.8 on "
+                  f"{int((rows[bound] >= 0.8).sum())}; processed {c} within it on {int((rows[c] <= rows[bound]).sum())}")
         lifts = ([f"{axis} bound"] + [f"{axis} bound {n}" for n, lift in LIFTS.items() if not lift.every]
                  + [f"{axis} fused bound"] + [f"{axis} fused {n}" for n in LIFTS])
         print(f"what would lift it (the attitude channels changed):\n{_percentiles(rows, lifts).to_string()}")
