@@ -30,7 +30,7 @@ axis (``p_dot`` from the recorded ``phi``, ``q_dot`` from ``theta``, ``r_dot`` f
   (what is left is the Welch estimate's own resolution);
 - ``fused + null``: the fused bound with an independent white channel beside (its gain is the
   estimate's upward bias per channel, about ``(1 - R^2) / segments``), and ``fused debiased``:
-  the fused bound less that gain times its channels (a rough correction, printed only).
+  the fused bounds less that bias for every channel (:func:`_debiased`, rough; printed only).
 
 The single-channel bound holds any attitude-only estimate (the spline); the filter, which also
 reads the accelerometers and the surfaces through its moment relations, is held by the fused
@@ -265,14 +265,26 @@ def _percentiles(rows: pd.DataFrame, columns) -> pd.DataFrame:
 
 
 def _debiased(rows: pd.DataFrame) -> pd.DataFrame:
-    """``rows`` with the fused bound less its estimated upward bias, ``m`` times the null
-    channel's gain for the axis's ``m`` channels (``fused debiased``), and the coefficient bound
-    on it (``C bound debiased``): a rough correction, the bias taken as the same per channel."""
+    """``rows`` with the fused bounds less their estimated upward bias and the coefficient bounds
+    on them: the null channel's gain ``g`` (a coherence of about ``1 / segments`` of what is left
+    unexplained) taken for every channel, scaled by what each bound leaves unexplained,
+    ``R - m g (1 - R) / (1 - R_0)`` (``R_0`` the fused bound as recorded, ``m`` the channels, one
+    more with the rate gyro). Rough: the bias of an informative channel is not measured apart.
+    Columns ``<axis> fused debiased``, ``<C> bound debiased`` and, per lift,
+    ``<C> bound debiased <lift>``."""
     out = rows.copy()
     for axis, (_, c, _, _) in AXES.items():
-        gain = rows[f"{axis} fused + null"] - rows[f"{axis} fused bound"]
-        out[f"{axis} fused debiased"] = rows[f"{axis} fused bound"] - len(FUSED[axis]) * gain
+        base = rows[f"{axis} fused bound"]
+        gain = rows[f"{axis} fused + null"] - base
+
+        def debiased(r2, channels):
+            return r2 - channels * gain * (1.0 - r2) / (1.0 - base)
+
+        out[f"{axis} fused debiased"] = debiased(base, len(FUSED[axis]))
         out[f"{c} bound debiased"] = 1.0 - (1.0 - out[f"{axis} fused debiased"]) * rows[f"{c} share"]
+        for name, lift in LIFTS.items():
+            r2 = debiased(rows[f"{axis} fused {name}"], len(FUSED[axis]) + lift.gyro)
+            out[f"{c} bound debiased {name}"] = 1.0 - (1.0 - r2) * rows[f"{c} share"]
     return out
 
 
@@ -302,6 +314,9 @@ def report(rows: pd.DataFrame) -> None:
         lifts = ([f"{axis} bound"] + [f"{axis} bound {n}" for n, lift in LIFTS.items() if not lift.every]
                  + [f"{axis} fused bound"] + [f"{axis} fused {n}" for n in LIFTS])
         print(f"what would lift it (the attitude channels changed):\n{_percentiles(rows, lifts).to_string()}")
+        debiased = [f"{c} bound debiased"] + [f"{c} bound debiased {n}" for n in LIFTS]
+        print(f"{c} bound on the debiased fused bounds, and flights >= 0.8:\n"
+              f"{_percentiles(rows, debiased).assign(**{'>= 0.8': (rows[debiased] >= 0.8).sum()}).to_string()}")
     errors = ["phi error / white", "theta error / white"]
     print(f"\nquantisation + noise error density over the white floor, 0.1-1 Hz:\n"
           f"{pd.DataFrame({'median': rows[errors].median(), 'min': rows[errors].min(), 'max': rows[errors].max()}).to_string()}")
