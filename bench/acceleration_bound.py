@@ -236,21 +236,24 @@ def measure(seed: int) -> dict:
         spectrum = acceleration_psd(truth.loc[window, axis].to_numpy(), rate, segment_s=SEGMENT_S)
         bound = acceleration_bound(*spectrum, [channel])
         recorded = _recorded(read.record, name, start, td)
-        record_bound, plain = (acceleration_bound(*acceleration_psd_from_record(
-            recorded, channel, segment_s=SEGMENT_S, detection=z), [channel]).r2_max for z in (3.0, 0.0))
+        record_only = {z: acceleration_bound(*acceleration_psd_from_record(recorded, channel, segment_s=SEGMENT_S,
+                                                                           detection=z), [channel]).r2_max
+                       for z in (3.0, 0.0)}  # standing out by 3 standard errors, plain subtraction
         fused = _fused_bound(truth, window, axis, channels)
         # k = var(J_ii omega_dot_i / (qbar S l)) / var(C): the coefficient's share in its inertia term
-        term = getattr(aircraft, inertia) * truth.loc[window, axis].to_numpy() / (qbar * aircraft.S * getattr(aircraft, length))
+        term = (getattr(aircraft, inertia) * truth.loc[window, axis].to_numpy()
+                / (qbar * aircraft.S * getattr(aircraft, length)))
         share = float(np.var(term) / np.var(truth.loc[window, c].to_numpy()))
         row.update({f"{axis} bound": bound.r2_max, f"{axis} lost": bound.lost_above_nyquist,
-                    f"{axis} record bound": record_bound, f"{axis} record bound (plain)": plain,
-                    f"{axis} fused bound": fused, f"{axis} fused + null": _fused_bound(truth, window, axis, channels, null=True),
+                    f"{axis} record bound": record_only[3.0], f"{axis} record bound (plain)": record_only[0.0],
+                    f"{axis} fused bound": fused,
+                    f"{axis} fused + null": _fused_bound(truth, window, axis, channels, null=True),
                     f"{axis} filter": filter_r2[axis], f"{axis} spline": spline_r2[axis],
                     f"{c}": coefficient[c], f"{c} share": share, f"{c} bound": 1.0 - (1.0 - fused) * share})
-        for name_, lift in LIFTS.items():
-            row[f"{axis} fused {name_}"] = _fused_bound(truth, window, axis, channels, lift)
+        for lift_name, lift in LIFTS.items():
+            row[f"{axis} fused {lift_name}"] = _fused_bound(truth, window, axis, channels, lift)
             if not lift.every:
-                row[f"{axis} bound {name_}"] = _attitude_bound(spectrum, channel, lift)
+                row[f"{axis} bound {lift_name}"] = _attitude_bound(spectrum, channel, lift)
     for name in ("phi", "theta"):
         row[f"{name} error / white"] = _quantisation_ratio(read.record, truth, flight.scenario.recorder, name,
                                                            channels[name], start, td)
