@@ -26,6 +26,10 @@ _PUBLIC: dict[str, str] = {
     "wind_table": "neurofuzzy.flight.compat",
     "resample": "neurofuzzy.flight.resample",
     "trajectory_vs_gps": "neurofuzzy.flight.trajectory",
+    # what a record's channels can hold: the Wiener bound of the angular accelerations
+    "RecordedChannel": "neurofuzzy.flight.information",
+    "acceleration_bound": "neurofuzzy.flight.information",
+    "coherent_bound": "neurofuzzy.flight.information",
 }
 
 __all__ = list(_PUBLIC)
