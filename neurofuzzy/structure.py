@@ -38,6 +38,21 @@ module adds what that greedy rule misses and the choices a user would otherwise 
   structure, each time the cell count has grown ``_RIDGE_EVERY``-fold and at the end. Larger
   structures extrapolate into the held-out blocks better with a larger ridge (it shrinks poorly
   determined cells towards the global linear fit), so the best ridge grows with the structure.
+- **Backward pass** (``score="val"`` on up to ``_CV_MAX_ROWS`` training rows): there the
+  forward path is decided on a few hundred validation rows and commits early to the inputs it
+  grows first; it can end far from the grids that score best on them. After it, the search
+  also starts from the other end, the largest grid with the same count on every input that the
+  budgets allow, and removes one function at a time (from the input whose removal scores best)
+  while the larger grid fails the gain test against the smaller; of the two passes' results
+  the better held-out score is kept. Where that grid has one function per input (many inputs
+  for the cell budget: ``2^k > max_cells``) there is no backward pass. On Mackey-Glass the
+  forward val search ends at 6x5x6x1 (validation 1 - R^2 1.25e-4, test RMSE 0.00202), the
+  backward pass from 4^4 at 3x3x4x3 (1.04e-4, 0.00192), for 17 more fits. The row limit bounds
+  its cost: its grids have more consequents than rows, solved in the ``(m, m)`` kernel form,
+  and on larger tables they are what a search should not fit (8^4 functions on 16,000 rows:
+  48 s for one fit; 3 inputs x 2,000 rows: 0.97 s against 0.11 s, the same result). With
+  ``score="cv"`` it was measured to end at the forward's own 3x3x2x4 for 21 fits, so it does
+  not run there (``bench/README.md``).
 
 R^2 modes (``score``): ``"val"`` fits on the dataset's training rows and scores its validation
 blocks; ``"cv"`` scores the pooled out-of-fold predictions of contiguous-block cross-validation
@@ -79,7 +94,8 @@ _START_RIDGE = 1e-8
 _RIDGE_STEP = 2
 # ridge=None: the ridge is chosen again once the cell count has grown by this factor.
 _RIDGE_EVERY = 4
-# score="auto": closed-form cross-validation up to this many rows (its cost grows as m^3).
+# score="auto": closed-form cross-validation up to this many rows (its cost grows as m^3); and
+# score="val": the backward pass up to this many training rows.
 _CV_MAX_ROWS = 1000
 # n_folds=None: blocks of at least this many rows, 3 to 10 folds.
 _MIN_BLOCK_ROWS = 20
@@ -139,9 +155,12 @@ class StructureResult:
             held-out rows (the validation blocks, or the pooled out-of-fold predictions of
             ``score="cv"``; ``None`` with ``score="train"`` on a dataset without validation rows).
         history: one dict per fit, in order: ``step`` (0 is the all-ones start), ``move``
-            (``"start"``, ``"+1"``, ``"+2"``, ... functions on ``input``, or ``"ridge"``: the
-            accepted structure refitted with the ridge chosen on the grid), ``input`` (name of
-            the grown input, ``None`` for the others), ``mf_counts`` (dict), ``n_cells``,
+            (``"start"``, ``"+1"``, ``"+2"``, ... functions on ``input``, ``"ridge"``: the
+            accepted structure refitted with the ridge chosen on the grid; the backward pass's
+            ``"grid"``, its uniform start, and ``"-1"``, one function fewer on ``input``, of
+            which only the row of its result is accepted, and only where that scores better
+            than the forward result), ``input`` (name of the grown or shrunk input, ``None``
+            for the others), ``mf_counts`` (dict), ``n_cells``,
             ``n_parameters``, ``ridge``, ``r2_train``, ``r2_val``, ``accepted`` (bool),
             ``warnings`` (messages of the ``FitWarning``s of its fits; those of the chosen
             model's own fit are issued again at the end of the search).
@@ -717,4 +736,39 @@ class _Search:
                 best = self._choose_ridge(best, step)
         if auto_ridge and math.prod(counts) > ridge_cells:
             best = self._choose_ridge(best, step)
+        if self.score_mode == "val" and self.data["x"].shape[0] <= _CV_MAX_ROWS:
+            best = self._backward(best, step, auto_ridge)
         return best, self.history, stop
+
+    def _backward(self, forward: _Candidate, step: int, auto_ridge: bool) -> _Candidate:
+        """The backward pass (module docstring): from the largest uniform grid the budgets allow,
+        remove one function at a time while the larger grid fails the gain test against the
+        smaller; return its result where it scores better than ``forward``, else ``forward``."""
+        n = 1
+        while self._fits((n + 1,) * self.k) is None:
+            n += 1
+        if n == 1 or forward.counts == (n,) * self.k:
+            return forward
+        step += 1
+        (best,) = self._evaluate([(n,) * self.k])
+        best_row = self._row(step, "grid", None, best, accepted=False)
+        while True:
+            shrinkable = [r for r in range(self.k) if best.counts[r] > 1]
+            if not shrinkable:
+                break
+            step += 1
+            shrunk = self._evaluate([best.counts[:r] + (best.counts[r] - 1,) + best.counts[r + 1:]
+                                     for r in shrinkable])
+            rows = [self._row(step, "-1", self.names[r], cand, accepted=False)
+                    for r, cand in zip(shrinkable, shrunk)]
+            i = max(range(len(shrunk)), key=lambda j: self._score(shrunk[j]))
+            # the larger grid keeps its function only where it passes the gain test
+            if self._passes(best, shrunk[i]):
+                break
+            best, best_row = shrunk[i], rows[i]
+        if self._score(best) <= self._score(forward):
+            return forward
+        best_row["accepted"] = True
+        if self.callback is not None:
+            self.callback(best_row["step"], best_row)
+        return self._choose_ridge(best, step) if auto_ridge else best

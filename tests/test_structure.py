@@ -210,6 +210,36 @@ def test_look_ahead_finds_an_odd_effect_that_one_more_function_misses(rng):
     assert any(row["move"] == "+2" and row["accepted"] for row in found.history)
 
 
+def test_the_backward_pass_of_a_small_val_table_finds_what_the_forward_pass_missed(rng):
+    # the odd tanh of the look-ahead test on 500 rows (400 to fit, at most _CV_MAX_ROWS): with
+    # one function more per step the forward pass stalls at (1, 1); the backward pass, from the
+    # uniform grid the budgets allow, keeps the functions x0 needs. (It may keep some on x1 too:
+    # at R^2 0.9998 a hundred validation rows cannot tell them from none.)
+    def f(x):
+        return np.tanh(6.0 * (x[:, 0] - 0.5)) + 0.5 * x[:, 1]
+
+    frame, test = _table(rng, 500, 2, f, 0.01), _dataset(_table(rng, 5000, 2, f, 0.01), split=None)
+    result = StructureSearch(score="val", look_ahead=1).run(_dataset(frame))
+    history = result.history
+    forward = [row for row in history if row["move"] in ("start", "+1")]
+    assert not any(row["accepted"] for row in forward[1:]) and forward[0]["r2_val"] < 0.97
+    grid = next(row for row in history if row["move"] == "grid")
+    assert grid["mf_counts"]["x0"] == grid["mf_counts"]["x1"] > 1 and not grid["accepted"]
+    # each backward step removes one function from one input of the previous step's best
+    backward = [row for row in history if row["move"] == "-1"]
+    previous = grid["mf_counts"]
+    for step in sorted({row["step"] for row in backward}):
+        rows = [row for row in backward if row["step"] == step]
+        assert all(sum(previous.values()) - sum(row["mf_counts"].values()) == 1 for row in rows)
+        previous = max(rows, key=lambda row: row["r2_val"])["mf_counts"]
+    # only the row of its result is accepted: the structure returned
+    (chosen,) = [row for row in backward if row["accepted"]]
+    assert chosen["mf_counts"] == result.mf_counts and chosen["r2_val"] > forward[0]["r2_val"]
+    assert result.mf_counts["x0"] >= 3 and result.r2_val > 0.999
+    with torch.no_grad():
+        assert nf.r2_score(result.model(test.x), test.y).item() > 0.999
+
+
 def test_closed_form_cross_validation_equals_one_fit_per_fold():
     from neurofuzzy._heldout import BlockCV
     from neurofuzzy.least_squares import _design_kernel
