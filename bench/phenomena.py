@@ -14,18 +14,18 @@ the expected sign, overlap the truth's with IoU >= 0.5; loops: the same directio
 On the linear 737: ``met`` when neither the FLM nor the FFNN finds one. Also: the share of the
 Table-4 derivatives called identified that are within 15 % of the truth.
 
-A phenomenon is found only where it is identifiable (:mod:`neurofuzzy.analysis.phenomena`):
-the loops get the compatibility check's provenance (beta read from the Cy relation: no Cy-beta
-loop), the loop models refitted on the record reprocessed under :data:`VARIANTS` (a loop changing
-sign under one is not identifiable), and the loop models fitted on the rows out of ground effect
-only (a loop those do not also find is not identifiable). The truth column is the aircraft's own
-loops, without those rules.
+A phenomenon is found only where it is identifiable (:mod:`neurofuzzy.analysis.phenomena`): its
+band at most half as wide as the effect; for the loops, not against an angle the compatibility
+check read from the loop's own coefficient (beta from the Cy relation: no Cy-beta loop), no sign
+change when the loop models are refitted on the record reprocessed under :data:`VARIANTS`, and
+found also by the loop models fitted on the rows out of ground effect only. The truth column is
+the aircraft's own, without those rules.
 
 The 737.xml's one unsteady term is Cmadot (no beta-dot, no alpha-dot force terms), so its truth
 is the static model: its TrueAerodynamics takes no rate inputs and its loops have no area.
 
 Run: ``OMP_NUM_THREADS=1 .venv/bin/python bench/phenomena.py [--out DIR] [--seed N] [--aircraft
-737-phenomena|linear]`` (about 4 min a flight on the shared 2-core machine); ``--seed`` flies
+737-phenomena|linear]`` (1.5-2 min a flight on the shared 2-core machine); ``--seed`` flies
 copies of the scenarios with that turbulence seed (written under the run folder).
 """
 
