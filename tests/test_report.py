@@ -273,3 +273,23 @@ def test_the_paper_comparison_says_when_its_derivative_is_identified_at_no_set_p
     verdicts[("Cnb", "beta=0 deg", "FLM")] = "yes"
     (directional,) = _paper_items(facts, path, None, None, verdicts)
     assert "not seen." in directional and "identified at no set point" not in directional
+
+
+def test_the_hysteresis_table_says_which_loops_the_record_cannot_hold():
+    # with no sideslip vane the filter reads beta from the Cy side-force relation: the Cy loop's
+    # phase is the filter's blend (a loop on an aircraft without one), the Cn loop's is not flagged
+    from neurofuzzy.analysis.hysteresis import loop_table
+    from neurofuzzy.analysis.report import _hysteresis_display, _loop_provenance
+
+    names = ["beta", "beta_dot"]
+    models = {c: Analytic(names, lambda x, s=s: s * x["beta"] + 0.1 * x["beta_dot"]) for c, s in (("Cy", -0.8), ("Cn", 0.2))}
+    loops = loop_table(sideslip_loops(models, {"V": 70.0}, b=34.0, config=HysteresisConfig(coefficients=("Cy", "Cn"))))
+    flagged = _loop_provenance(loops, {"beta": "Cy"})
+    assert "damping_from_record" not in loops.columns  # a copy
+    by = dict(zip(flagged["coefficient"], flagged["damping_from_record"]))
+    assert by["Cy"].startswith("no: beta was read from the Cy side-force relation") and by["Cn"] == "yes"
+    shown, note = _hysteresis_display(flagged)
+    assert "damping held by the record" in shown.columns
+    assert "The damping and direction of the Cy loops are not findings" in note
+    shown, note = _hysteresis_display(_loop_provenance(loops, {}))
+    assert set(shown["damping held by the record"]) == {"yes"} and "not findings" not in note

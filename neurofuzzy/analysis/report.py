@@ -495,12 +495,26 @@ def _identifiability_display(identifiability: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame.from_records(rows)
 
 
+def _loop_provenance(loops: pd.DataFrame, reconstructed: Mapping[str, str]) -> pd.DataFrame:
+    """The sideslip loop table with a ``damping_from_record`` column: ``"no: ..."`` on the rows of
+    a coefficient whose own relation gave the compatibility check its sideslip (``reconstructed``,
+    angle -> coefficient, e.g. ``{"beta": "Cy"}`` with the side-force relation and no vane), whose
+    phase against beta is then the filter's blend, not the aircraft's (bench/README.md, issue 11,
+    fourth pass); ``"yes"`` elsewhere. A copy; ``loops`` is not changed."""
+    from_relation = reconstructed.get("beta")
+    out = loops.copy()
+    out["damping_from_record"] = [
+        f"no: beta was read from the {c} side-force relation (no sideslip vane)" if c == from_relation else "yes"
+        for c in loops["coefficient"]]
+    return out
+
+
 def _hysteresis_display(loops: pd.DataFrame) -> tuple[pd.DataFrame, str]:
     names = {"model": "model", "coefficient": "coefficient", "beta_mean_deg": "mean sideslip [deg]",
              "amplitude_deg": "amplitude [deg]", "k2": "k2 [-]", "direction": "loop direction",
              "mean_value": "coefficient averaged over the loop [-]",
              "stiffness": "C_beta, in-phase [1/rad]", "damping": "C_betadot, out-of-phase [per betadot b/2V]",
-             "signed_area": "signed area [rad]"}
+             "signed_area": "signed area [rad]", "damping_from_record": "damping held by the record"}
     shown = loops[[c for c in names if c in loops.columns]].rename(columns=names)
     shown["mean sideslip [deg]"] = [f"{v:+.0f}" for v in loops["beta_mean_deg"]]
     model = str(loops["model"].iloc[0]) if "model" in loops.columns and len(loops) else "the path model"
@@ -516,6 +530,13 @@ def _hysteresis_display(loops: pd.DataFrame) -> tuple[pd.DataFrame, str]:
         note += (f" For {', '.join(same)} the stiffness and damping are the same at every mean sideslip: the "
                  f"{model}'s model is linear in beta over the loops (one membership function on beta, or beta "
                  "within one of them), so the loops differ only in their level (the averaged coefficient).")
+    if "damping_from_record" in loops.columns:
+        held = sorted({c for c, d in zip(loops["coefficient"], loops["damping_from_record"]) if d != "yes"})
+        if held:
+            note += (f" The damping and direction of the {', '.join(held)} loops are not findings: the record has no "
+                     "sideslip vane, so the compatibility check read beta from that coefficient's own side-force "
+                     "relation, and their phase against beta is the filter's blend of that relation with the "
+                     "kinematics (it gives a loop on an aircraft that has none).")
     return shown, note
 
 
@@ -1138,6 +1159,7 @@ def render_analysis(
     extra_figures: Mapping[str | Path, str | None] | None = None,
     data_tables: Mapping[str, pd.DataFrame] | None = None,
     config: AnalysisConfig | None = None,
+    reconstructed: Mapping[str, str] | None = None,
 ) -> Path:
     """Draw Figs. 1, 5-11 (and the oscillatory derivatives along the path) of an analysed flight
     and write the report with Tables 2-4, the identifiability and hysteresis tables and the data
@@ -1152,6 +1174,9 @@ def render_analysis(
     ``windshear_threshold``); ``extra_figures``: further PNGs in ``run_dir`` (e.g. the windshear
     figure) -> caption, or ``None`` for the default caption of its file name
     (:data:`FIGURE_CAPTIONS`); ``data_tables``: further series written as ``data_<name>.csv``.
+    ``reconstructed``: angle -> the coefficient whose relation the compatibility check read the
+    angle from (:func:`neurofuzzy.analysis.phenomena.reconstructed_angles`); the hysteresis table
+    then says which loops' damping the record cannot hold.
     """
     config = config or AnalysisConfig()
     run_dir = Path(run_dir)
@@ -1202,7 +1227,7 @@ def render_analysis(
         table4=result.table4,
         figures=ordered,
         extra_tables={"identifiability": result.identifiability[list(IDENTIFIABILITY_COLUMNS)],
-                      "hysteresis": result.loop_table,
+                      "hysteresis": _loop_provenance(result.loop_table, reconstructed or {}),
                       "extrapolation": result.extrapolation[list(EXTRAPOLATION_COLUMNS)],
                       **({"not_applicable": pd.DataFrame(list(result.not_applicable.items()),
                                                          columns=["analysis", "why"])}
