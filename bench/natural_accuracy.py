@@ -35,7 +35,13 @@ flight's identifiability table (with the truth) and its row there, and ``--resco
 without flying again. ``--input-errors`` (with ``all``) adds, per flight, the errors-in-variables
 measurement of :func:`input_error_refits` to the FLM rows of the saved tables and to the row, with
 the smoother's RMS 1-sigma of alpha, beta, p, q, r over its RMS error against the truth
-(``--rescore`` prints the totals). A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
+(``--rescore`` prints the totals). ``--reconstruction VARIANT ...`` (with ``all``) adds to the
+saved tables the set-point derivatives of every model refitted on the record reprocessed under
+each named variant of :data:`neurofuzzy.analysis.reconstruction_sensitivity.VARIANTS` (and on the
+default reconstruction, ``refit``); ``--rescore DIR --reconstruction VARIANT ...
+--identifiability max_reconstruction_change=X`` scores the reconstruction-sensitivity check
+under any subset of them and limit (without ``--reconstruction``: the config's variants;
+``--reconstruction`` alone: no check). A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
 (no models, no Table 3/4; a minute for 12 flights on 2 cores), ``all`` (default) runs the whole of
 ``analyse`` (about a minute per flight per core). One torch thread per worker process.
 """

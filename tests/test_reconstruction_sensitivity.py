@@ -85,9 +85,10 @@ def test_a_derivative_a_planted_variant_moves_is_flagged_and_one_it_leaves_is_ke
     after = identifiability_verdict(merged, config).set_index("derivative")
     assert after.loc["CYb", "reason"] == "reconstruction-sensitive" and not after.loc["CYb", "identifiable"]
     assert after.loc["CNa", "reason"] == "identified" and after.loc["CNa", "identifiable"]
-    # a limit above the change keeps both; the default limit (inf) is no check
-    assert identifiability_verdict(merged, IdentifiabilityConfig(max_reconstruction_change=0.6))["identifiable"].all()
-    assert identifiability_verdict(merged)["identifiable"].all()
+    # a limit above the change keeps both, as does an infinite one (no check); the default's 10 % flags CYb
+    for limit in (0.6, math.inf):
+        assert identifiability_verdict(merged, IdentifiabilityConfig(max_reconstruction_change=limit))["identifiable"].all()
+    assert list(identifiability_verdict(merged).set_index("derivative").loc[["CNa", "CYb"], "identifiable"]) == [True, False]
 
 
 def test_the_verdict_of_a_table_is_the_verdict_identifiability_gave():

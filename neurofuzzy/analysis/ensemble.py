@@ -31,6 +31,16 @@ Nor is it an errors-in-variables attenuation that SIMEX could correct or flag: r
 true inputs the FLM's slopes fall further (56 % -> 41 % within 15 %), only with the true
 coefficients as well do they recover (93 %), and the smoother's sigmas are 1-4 times the actual
 errors (bench/README.md, Issue 10 third pass).
+
+What the rule adds for that shared error is the reconstruction-sensitivity check
+(:mod:`.reconstruction_sensitivity`, ``reconstruction_variants``, ``max_reconstruction_change``):
+the record reprocessed under an alternative setting of the filter (default: the moment relations
+off), every model's consequents refitted on it, and a derivative that moves by more than 10 % is
+"reconstruction-sensitive". Chosen on the tuning flights of bench/natural_accuracy.py, where it
+takes the identified set points from 87 to 39 and those within 15 % of the truth from 59 % to
+72 %; it removes the rate and lateral moment derivatives nearly wholesale (Clb, Clp, Cnb, Cndr,
+Cnr: the relation shapes them, right or wrong) and cannot see the CNa, Cma, Cmde errors no
+variant moves (bench/README.md, Issue 10 fourth pass).
 """
 
 from __future__ import annotations

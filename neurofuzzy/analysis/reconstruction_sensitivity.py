@@ -16,6 +16,14 @@ relative change over the variants (:func:`reconstruction_sensitivity`); the iden
 (:func:`neurofuzzy.analysis.ensemble.identifiable`) calls a derivative that moves by more than
 ``max_reconstruction_change`` "reconstruction-sensitive".
 
+The pipeline's default (``configs/pipeline.yaml``) is the one variant ``no_moment_relation`` with
+a 10 % limit, chosen on the tuning flights of ``bench/natural_accuracy.py`` among the variants
+here, alone and combined, and limits from 3 to 30 % (bench/README.md, Issue 10 fourth pass): the
+side-force prior variants move CYb with its prior (its estimate follows the prior's mean nearly
+in proportion) and flag the right CYb with the wrong, and the normal-force ones move nothing that
+is called identified. It costs one more compat and coefficients pass and one least-squares refit
+per model.
+
 The change is taken against the same refit on the default reconstruction's rows (for an FLM that
 is its central model; for an FFNN trained by L-BFGS its output layer refitted by least squares),
 so it measures the reconstruction, not the refit. The check cannot see an error every variant

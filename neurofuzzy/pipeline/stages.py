@@ -432,8 +432,12 @@ def sensitivity_stage(read: RecordStage, compat: CompatStage, coefficients: Coef
         options, aircraft = setup
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            state = compat_stage(dataclasses.replace(read, aircraft=aircraft), options)
-            processed[name] = coefficients_stage(read, state, config.coefficients).processed
+            try:
+                state = compat_stage(dataclasses.replace(read, aircraft=aircraft), options)
+                processed[name] = coefficients_stage(read, state, config.coefficients).processed
+            except ValueError as exc:
+                raise ValueError(f"analysis.identifiability.reconstruction_variants: the record does not "
+                                 f"reprocess under {name!r} ({exc}); leave that variant out") from exc
         caught_warnings[name] = len({(w.category, str(w.message)) for w in caught})
     training = {}
     for label, by_coefficient in models.runs.items():
