@@ -13,7 +13,10 @@ Sections, in the order the stages run:
   training run config, :mod:`neurofuzzy.trainer.config`, less its data source);
 - ``ensembles``: the sizes of the ensembles behind the derivative bands;
 - ``analysis``: :class:`~neurofuzzy.analysis.report.AnalysisConfig` (set points, paths, ground
-  effect, hysteresis, identifiability);
+  effect, hysteresis, identifiability: the rule of
+  :class:`~neurofuzzy.analysis.ensemble.IdentifiabilityConfig`, with the reconstruction-sensitivity
+  check's ``reconstruction_variants`` and ``max_reconstruction_change``, which ``analyse`` runs
+  as its ``sensitivity`` stage);
 - ``windshear``: :class:`~neurofuzzy.analysis.windshear.WindshearConfig`;
 - ``threads``: torch's intra-op threads (``null``: chosen per problem from the free cores).
 
