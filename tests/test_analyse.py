@@ -193,6 +193,13 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     keys = ["derivative", "condition", "model"]
     flm = sensitivity[sensitivity["model"] == "FLM"].merge(table4, on=keys)
     np.testing.assert_allclose(flm["refit"], flm["estimate"], rtol=1e-6, atol=1e-9)
+    # the record has no sideslip vane and its side-force relation ran: the Cy loops' damping is
+    # the filter's, and the hysteresis table says so; the Cn loops' is not flagged
+    assert diagnostics["compat"]["side_force"] is True
+    loops = pd.read_csv(out / "report_table_hysteresis.csv")
+    held = dict(zip(loops["coefficient"], loops["damping_from_record"]))
+    assert held["Cy"].startswith("no: beta was read from the Cy side-force relation") and held["Cn"] == "yes"
+    assert "The damping and direction of the Cy loops are not findings" in (out / "report.md").read_text()
     # what used to be lost in DataFrame.attrs: the filter's options, NIS, updates, observability
     compat = diagnostics["compat"]
     assert compat["options"]["gate_sigma"] == 5.0 and compat["updates"]["a_N"] > 100

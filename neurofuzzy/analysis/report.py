@@ -567,9 +567,12 @@ _REASONS = {
     "extrapolated": "the set point lies outside the flown envelope",
     "sparse data": "fewer training rows lie near the set point than the rule asks",
     "input not excited": "the input was not moved enough in the flight",
+    "inputs confounded": "the input moved together with the model's other inputs near the set point",
     "band too wide": "refits of the model disagree (the band is wide against the value)",
     "models disagree": "the FLM and the FFNN differ by more than the tolerance",
     "no ensemble": "the model has no ensemble, so no band",
+    "reconstruction-sensitive": "the derivative moves when the flight is reprocessed under another defensible "
+                                "setting of the compatibility check (the filter's model, not the data, sets it)",
 }
 
 

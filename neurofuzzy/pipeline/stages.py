@@ -48,6 +48,7 @@ from neurofuzzy._threads import torch_threads
 from neurofuzzy.analysis import figures as analysis_figures
 from neurofuzzy.analysis.derivatives import identifiability_verdict, set_point_conditions, set_point_truth
 from neurofuzzy.analysis.ensemble import ModelEnsemble, bootstrap_flm, ffnn_ensemble
+from neurofuzzy.analysis.phenomena import reconstructed_angles
 from neurofuzzy.analysis.reconstruction_sensitivity import TrainingRows, reconstruction_sensitivity, variant_setup
 from neurofuzzy.analysis.report import render_analysis, table2_with_truth
 from neurofuzzy.analysis.section6 import ModelAnalysis, analyse_models
@@ -514,7 +515,7 @@ def report_stage(run_dir: Path, record: RecordStage, compat: CompatStage, coeffi
                            extra_figures={**{path: None for path in (figures or {})}, fig12: None},
                            data_tables=None if windshear.truth_hazard is None
                            else {"windshear_truth": windshear.truth_hazard},
-                           config=config.analysis)
+                           config=config.analysis, reconstructed=reconstructed_angles(compat.diagnostics))
 
 
 # ----------------------------------------------------------------------------------------------
