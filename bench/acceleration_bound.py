@@ -55,11 +55,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compat_accuracy import ANGULAR_ACCELERATIONS, DEG, G  # noqa: E402
-from natural_accuracy import BENCH_SEEDS, TUNING_SEEDS, _neutral, _spline_reference  # noqa: E402
+from natural_accuracy import BENCH_SEEDS, TUNING_SEEDS, _spline_reference, process_recorded, record_flight  # noqa: E402
 
 from neurofuzzy.flight.information import (  # noqa: E402
     RecordedChannel,
@@ -155,28 +154,11 @@ def _processed(seed: int, folder: Path):
     """Flight ``seed`` of the family as ``natural_accuracy`` flies it with ``--stages compat``:
     (flight, truth, read, compat, coefficients)."""
     from neurofuzzy.errors import NeurofuzzyWarning
-    from neurofuzzy.flight.aircraft import load_aircraft
-    from neurofuzzy.pipeline import PipelineConfig
-    from neurofuzzy.pipeline.config import RecordConfig
-    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage
-    from neurofuzzy.simulation.family import natural_flight
-    from neurofuzzy.simulation.simulate import simulate
 
-    flight = natural_flight(seed)
-    scenario = dataclasses.replace(flight.scenario, derivatives=dataclasses.replace(flight.scenario.derivatives,
-                                                                                    enabled=False))
-    aircraft = load_aircraft(scenario.aircraft_path)
+    flight, _, truth, config = record_flight(seed, folder, derivatives=False)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NeurofuzzyWarning)
-        fdr, truth = simulate(scenario)
-        table, mapping = _neutral(fdr, truth, aircraft)
-        table.to_csv(folder / "fdr.csv", index=False, na_rep="")
-        (folder / "mapping.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
-        config = PipelineConfig(record=RecordConfig(mapping=str(folder / "mapping.yaml"),
-                                                    aircraft=str(scenario.aircraft_path)))
-        read = read_stage(folder / "fdr.csv", config.record)
-        compat = compat_stage(read, config.compat)
-        coefficients = coefficients_stage(read, compat, config.coefficients)
+        read, compat, coefficients = process_recorded(folder, config)
     return flight, truth, read, compat, coefficients
 
 

@@ -298,39 +298,64 @@ def _score_input_errors(t4: pd.DataFrame) -> dict:
     return row
 
 
+def record_flight(seed: int, folder: Path, options: dict | None = None, *, derivatives: bool = True):
+    """Fly flight ``seed`` of the family and write it as a recorded file in a neutral layout,
+    ``folder/fdr.csv`` with ``folder/mapping.yaml``. Returns ``(flight, aircraft, truth, config)``:
+    ``config`` reads the file through the mapping, with the compat ``options`` beside the
+    defaults. Without ``derivatives`` the wind tunnel along the path is not run (no Table 4)."""
+    from neurofuzzy.errors import NeurofuzzyWarning
+    from neurofuzzy.flight.aircraft import load_aircraft
+    from neurofuzzy.flight.compat import CompatOptions
+    from neurofuzzy.pipeline import PipelineConfig
+    from neurofuzzy.pipeline.config import RecordConfig
+    from neurofuzzy.simulation.family import natural_flight
+    from neurofuzzy.simulation.simulate import simulate
+
+    flight = natural_flight(seed)
+    scenario = flight.scenario
+    if not derivatives:
+        scenario = dataclasses.replace(scenario, derivatives=dataclasses.replace(scenario.derivatives, enabled=False))
+    aircraft = load_aircraft(scenario.aircraft_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NeurofuzzyWarning)
+        fdr, truth = simulate(scenario)
+        table, mapping = _neutral(fdr, truth, aircraft)
+    folder.mkdir(parents=True, exist_ok=True)
+    table.to_csv(folder / "fdr.csv", index=False, na_rep="")
+    (folder / "mapping.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
+    config = PipelineConfig(record=RecordConfig(mapping=str(folder / "mapping.yaml"), aircraft=str(scenario.aircraft_path)),
+                            compat=CompatOptions(**(options or {})))
+    return flight, aircraft, truth, config
+
+
+def process_recorded(folder: Path, config):
+    """``read``, ``compat`` and ``coefficients`` stages of ``analyse`` on ``folder/fdr.csv``."""
+    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage
+
+    read = read_stage(folder / "fdr.csv", config.record)
+    compat = compat_stage(read, config.compat)
+    return read, compat, coefficients_stage(read, compat, config.coefficients)
+
+
 def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path | None = None,
              input_errors: bool = False, reconstruction: tuple[str, ...] = ()) -> dict:
     import torch
 
     torch.set_num_threads(1)
     from neurofuzzy.errors import NeurofuzzyWarning
-    from neurofuzzy.flight.aircraft import load_aircraft
     from neurofuzzy.flight.coefficients import coefficient_r2
-    from neurofuzzy.flight.compat import CompatOptions
-    from neurofuzzy.pipeline import PipelineConfig, Truth, analyse
-    from neurofuzzy.pipeline.config import RecordConfig
-    from neurofuzzy.pipeline.stages import coefficients_stage, compat_stage, read_stage, sensitivity_stage
-    from neurofuzzy.simulation.family import natural_flight
+    from neurofuzzy.pipeline import Truth, analyse
+    from neurofuzzy.pipeline.stages import sensitivity_stage
     from neurofuzzy.simulation.recorder import RecorderConfig
-    from neurofuzzy.simulation.simulate import simulate
     from neurofuzzy.simulation.wind_tunnel import true_derivatives
 
-    flight = natural_flight(seed)
+    folder = keep / f"natural-{seed}"
+    # with the compat stages only, no Table 4: the wind tunnel along the path is not needed
+    flight, aircraft, truth, config = record_flight(seed, folder, options, derivatives=stages == "all")
     scenario = flight.scenario
-    if stages == "compat":  # no Table 4: the wind tunnel along the path is not needed
-        scenario = dataclasses.replace(scenario, derivatives=dataclasses.replace(scenario.derivatives, enabled=False))
-    aircraft = load_aircraft(scenario.aircraft_path)
     row = {k: flight.story[k] for k in ("seed", "aircraft", "story", "turbulence")}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NeurofuzzyWarning)
-        fdr, truth = simulate(scenario)
-        folder = keep / f"natural-{seed}"
-        folder.mkdir(parents=True, exist_ok=True)
-        table, mapping = _neutral(fdr, truth, aircraft)
-        table.to_csv(folder / "fdr.csv", index=False, na_rep="")
-        (folder / "mapping.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
-        config = PipelineConfig(record=RecordConfig(mapping=str(folder / "mapping.yaml"), aircraft=str(scenario.aircraft_path)),
-                                compat=CompatOptions(**options))
         started = time.perf_counter()
         if stages == "all":
             result = analyse(folder / "fdr.csv", config, run_dir=folder / "run", truth=Truth(
@@ -338,9 +363,7 @@ def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path |
                 set_point_derivatives=lambda c: true_derivatives(c, aircraft=aircraft)))
             read, compat, coefficients = result.record, result.compat, result.coefficients
         else:
-            read = read_stage(folder / "fdr.csv", config.record)
-            compat = compat_stage(read, config.compat)
-            coefficients = coefficients_stage(read, compat, config.coefficients)
+            read, compat, coefficients = process_recorded(folder, config)
         row["seconds"] = time.perf_counter() - started
     state, td = compat.state, truth.attrs["touchdown_time"]
     airborne = state[(state["t"] > state["t"].iloc[0] + 5.0) & (state["t"] < td)]
