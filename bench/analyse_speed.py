@@ -23,7 +23,7 @@ import time
 import warnings
 from pathlib import Path
 
-STAGES = ("read", "compat", "coefficients", "models", "windshear", "analysis", "report")
+STAGES = ("read", "compat", "coefficients", "models", "windshear", "analysis", "sensitivity", "report")
 
 
 def _busy() -> None:
