@@ -129,9 +129,10 @@ def test_default_main_job_models_reach_the_table3_target(default_main_job):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
-    "known miss, measured on natural:0 on 2026-12-22: of the targeted derivatives only CNa (both models), "
-    "CYb (both) and Cmde (FFNN) have an identified set point; the moment derivatives (Cma, Cmde, Cnb, "
-    "Cndr) are excited only by the autopilot and turbulence on a natural flight"))
+    "known miss, measured on natural:0 on 2026-12-22 (with the reconstruction-sensitivity check): of the "
+    "targeted derivatives only CNa and CYb (both models) have an identified set point; the moment "
+    "derivatives (Cma, Cmde, Cnb, Cndr) are excited only by the autopilot and turbulence on a natural "
+    "flight, and where they were called identified they moved with the filter's moment relations"))
 def test_default_main_job_identifies_every_targeted_derivative(default_main_job):
     _, rows = default_main_job
     assert set(zip(rows["derivative"], rows["model"])) == {(d, m) for d in TARGETED for m in ("FLM", "FFNN")}
@@ -141,13 +142,13 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
 @pytest.mark.parametrize("model", [
     pytest.param("FLM", marks=pytest.mark.xfail(strict=False, reason=(
         "known miss, measured on natural:0 on 2026-12-22: the FLM's CNa at alpha = 5 deg is called identified "
-        "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 54 % of the derivatives "
-        "called identified are within 15 % (bench/README.md, Issue 10): both models share a low slope the "
-        "processed data carry, which no check on the models sees"))),
+        "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 69 % of the derivatives "
+        "called identified are within 15 % (bench/README.md, Issue 10, fourth pass): CNa's error is the FLM's "
+        "linear cells across the truth's step at alpha = 0, which no reprocessing moves"))),
     pytest.param("FFNN", marks=pytest.mark.xfail(strict=False, reason=(
-        "known miss, measured on natural:0 on 2026-12-22: the FFNN's Cmde at alpha = 5 deg is called "
-        "identified at -0.573 against JSBSim's -1.14 (49.8 % off), CNa 18.2 % off (CYb 13.8 %): the shared "
-        "low slopes of the natural flights (bench/README.md, Issue 10)"))),
+        "known miss, measured on natural:0 on 2026-12-22: the FFNN's CNa at alpha = 5 deg is called "
+        "identified 18.2 % off (CYb 13.8 %); its Cmde, 49.8 % off, is now 'reconstruction-sensitive', not "
+        "identified (bench/README.md, Issue 10, fourth pass)"))),
 ])
 def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
     """The identifiability verdict stays honest on the natural flight: every targeted set point
