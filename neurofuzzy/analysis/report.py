@@ -572,7 +572,7 @@ _REASONS = {
     "models disagree": "the FLM and the FFNN differ by more than the tolerance",
     "no ensemble": "the model has no ensemble, so no band",
     "reconstruction-sensitive": "the derivative moves when the flight is reprocessed under another defensible "
-                                "setting of the compatibility check (the filter's model, not the data, sets it)",
+                                "setting of the compatibility check (the filter's own model shapes it, not the data alone)",
 }
 
 
