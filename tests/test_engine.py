@@ -140,3 +140,42 @@ def test_thrust_model_config_errors_name_the_key(tmp_path):
 def test_aircraft_without_thrust_model_loads(tmp_path):
     aircraft = load_aircraft(_write_aircraft(tmp_path, lambda raw: raw.pop("thrust_model")))
     assert aircraft.thrust_model is None
+
+
+def _jsbsim_turbine(aircraft_name):
+    """The <turbine_engine> of the engine file that JSBSim's aircraft XML ``aircraft_name`` names."""
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+
+    import neurofuzzy.simulation
+
+    root = Path(neurofuzzy.simulation.__file__).parent / "jsbsim_root"
+    files = {e.get("file") for e in ET.parse(root / "aircraft" / aircraft_name / f"{aircraft_name}.xml").iter("engine")}
+    assert len(files) == 1, f"{aircraft_name}: engines of different files {files}"
+    return ET.parse(root / "engine" / f"{files.pop()}.xml").getroot()
+
+
+def _xml_table(engine, name):
+    """(mach (n,), density altitude [ft] (m,), table (n, m)) of the engine's function ``name``."""
+    lines = [line.split() for line in engine.find(f"function[@name='{name}']/table/tableData").text.splitlines()]
+    lines = [line for line in lines if line]
+    values = np.array([[float(v) for v in line] for line in lines[1:]])
+    return values[:, 0], np.array([float(v) for v in lines[0]]), values[:, 1:]
+
+
+@pytest.mark.parametrize("name", ["737", "787-8"])
+def test_thrust_model_config_is_the_jsbsim_engine_file(name):
+    """Every number of the config's thrust_model is JSBSim's own (the engine file its aircraft
+    XML names: CFM56 for the 737, trent_1000 for the 787-8): milthrust [lbf], bleed, idle and max
+    N1/N2, and the IdleThrust and MilThrust tables over Mach and density altitude [ft]."""
+    engine, model = _jsbsim_turbine(name), load_aircraft(name).thrust_model
+    # the configs give the newtons to the millinewton
+    assert model.max_thrust == pytest.approx(float(engine.findtext("milthrust")) * LBF, abs=1e-3)
+    for key in ("bleed", "idle_n1", "idle_n2", "max_n1", "max_n2"):
+        assert getattr(model, key) == pytest.approx(float(engine.findtext(key.replace("_", ""))), rel=1e-12), key
+    for function, mach, table in (("IdleThrust", model.idle_mach, model.idle_table),
+                                  ("MilThrust", model.mil_mach, model.mil_table)):
+        xml_mach, xml_altitude, xml_table = _xml_table(engine, function)
+        np.testing.assert_allclose(mach, xml_mach, rtol=0, atol=1e-12, err_msg=function)
+        np.testing.assert_allclose(model.density_altitude, xml_altitude * 0.3048, rtol=0, atol=1e-6, err_msg=function)
+        np.testing.assert_allclose(np.asarray(table), xml_table, rtol=0, atol=1e-12, err_msg=function)
