@@ -252,10 +252,11 @@ def test_moment_increments_drive_the_angular_accelerations(rng):
     (exact for the parameters, rates and angular accelerations; sideslip enters as an input)."""
     x = np.concatenate([_random_state(rng), rng.normal(0.0, 0.3, len(km.MOMENT_STATES))])
     a0, a1, dt = np.array([0.5, 0.2, 9.5]), np.array([0.6, 0.1, 9.7]), 1e-3
-    inputs = {  # (Q, s, control, second input) at steps 0 and 1: the controls move
-        "moment_l": np.array([[17.0, 0.2, 0.03, -0.02], [17.1, 0.2, 0.05, -0.01]]),
-        "moment_m": np.array([[2.0, 0.03, -0.05, 0.6], [2.0, 0.03, -0.07, 0.62]]),
-        "moment_n": np.array([[9.0, 0.2, 0.03, -0.02], [9.1, 0.2, 0.05, -0.01]]),
+    inputs = {  # (Q, s, control, second input, known acceleration) at steps 0 and 1: the controls
+        # move, and in pitch the engines' moment
+        "moment_l": np.array([[17.0, 0.2, 0.03, -0.02, 0.0], [17.1, 0.2, 0.05, -0.01, 0.0]]),
+        "moment_m": np.array([[2.0, 0.03, -0.05, 0.6, 0.004], [2.0, 0.03, -0.07, 0.62, 0.0065]]),
+        "moment_n": np.array([[9.0, 0.2, 0.03, -0.02, 0.0], [9.1, 0.2, 0.05, -0.01, 0.0]]),
     }
 
     def step(z):
@@ -266,7 +267,8 @@ def test_moment_increments_drive_the_angular_accelerations(rng):
     plain, _ = km.transition(x, a0, a1, dt)
     for name, aux in inputs.items():
         rate = km.MOMENT_RATE[name]
-        expected = km.moment_model(name, x1, aux[1])[0] - km.moment_model(name, x, aux[0])[0]
+        expected = (km.moment_model(name, x1, aux[1, :4])[0] + aux[1, 4]
+                    - km.moment_model(name, x, aux[0, :4])[0] - aux[0, 4])
         assert x1[rate] - plain[rate] == pytest.approx(expected, rel=1e-9)
         assert abs(expected) > 1e-3  # the control steps move it
     others = np.setdiff1d(np.arange(len(x)), [km.PD, km.QD, km.RD])
@@ -281,7 +283,7 @@ def test_moment_increments_drive_the_angular_accelerations(rng):
     not_air = np.setdiff1d(np.arange(len(x)), np.r_[km.U:km.PSI + 1, km.WN:km.WD + 1])
     np.testing.assert_allclose(Phi[km.QD, not_air], Phi_fd[km.QD, not_air], atol=1e-6)
     # on the ground (NaN inputs) nothing is added
-    grounded = {name: np.vstack([aux[0], np.full(4, np.nan)]) for name, aux in inputs.items()}
+    grounded = {name: np.vstack([aux[0], np.full(5, np.nan)]) for name, aux in inputs.items()}
     z1, Phi_g = km.transition(x, a0, a1, dt)
     np.testing.assert_array_equal(compat._add_moment_increments(x, z1, Phi_g, grounded, 1), plain)
 
@@ -302,6 +304,34 @@ def test_pitch_relation_reads_the_smoothed_measured_cn(turning_record):
         expected = cn if window == 1 else np.convolve(cn, np.ones(3) / 3, mode="same")
         np.testing.assert_allclose(second[inner], expected[::2][inner], rtol=1e-12)
     assert np.std(np.diff(second)) < np.std(np.diff(cn[::2]))  # the mean removes sample noise
+
+
+def test_pitch_relation_carries_the_engines_pitching_moment(turning_record):
+    # the pitch pseudo-measurement's value is sum_i z_i T_i / Iyy, the thrust from each engine's
+    # recorded N2 through the aircraft's thrust model: 0 = q_dot - Q (theta . phi) - that
+    from neurofuzzy.flight.engine import thrust
+
+    record = FDRRecord(dict(turning_record.channels), turning_record.meta)
+    t_an = record["a_N"].t
+    record.channels["de"] = Channel("de", t_an[::2], np.zeros(len(t_an[::2])), "rad", 4.0)
+    aircraft = load_aircraft("787-8")
+    bare = compat._moment_channels(record, aircraft, ("pitch",), 3)["moment_m"]
+    np.testing.assert_array_equal(bare[1], 0.0)  # no spool speeds recorded: nothing known
+    t_n2 = np.arange(0.0, t_an[-1], 4.0)
+    for i, level in ((1, 80.0), (2, 90.0)):  # the engines at different spool speeds, constant
+        record.channels[f"N2_{i}"] = Channel(f"N2_{i}", t_n2, np.full(len(t_n2), level), "%", 0.25)
+    t, known, *_ = compat._moment_channels(record, aircraft, ("pitch",), 3)["moment_m"]
+    t_va, va = compat._true_airspeed(record)
+    hp = np.interp(t, *compat._samples(record, "h_p")) if "h_p" in record else np.zeros(len(t))
+    temperature = np.interp(t, *compat._samples(record, "T_s")) if "T_s" in record else isa_temperature(hp)
+    rho = compat._side_force_factor(record, t, aircraft) * 2.0 * aircraft.mass / aircraft.S
+    mach = np.interp(t, t_va, va) / np.sqrt(1.4 * 287.05287 * temperature)
+    expected = sum(e.position[2] * thrust(np.full(len(t), n2), mach, rho, aircraft.thrust_model)
+                   for e, n2 in zip(aircraft.engines, (80.0, 90.0))) / aircraft.Iyy
+    np.testing.assert_allclose(known, expected, rtol=1e-6)
+    assert aircraft.engines[0].position[2] > 1.0 and np.all(known > 1e-3)  # below the CG: nose up
+    off = compat._moment_channels(record, aircraft, ("pitch",), 3, thrust_moment=False)["moment_m"]
+    np.testing.assert_array_equal(off[1], 0.0)
 
 
 def test_moment_relation_option(turning_record):

@@ -52,7 +52,9 @@ estimation, Jategaonkar 2015 sec. 7.2)
     0 = p_dot - Q_l (l_0 + l_b beta + l_p p b/(2V) + l_r r b/(2V) + l_da da + l_dr dr),  Q_l = qbar S b / Ixx
 
 with r_dot and n_* (Izz) alike, and 0 = q_dot - Q_m (m_0 + m_N CN_m + m_q q cbar/(2V) + m_de de)
-at the elevator samples (Iyy, cbar), CN_m = a_N / (qbar S / m) the measured normal-force
+- sum_i z_i T_i / Iyy at the elevator samples (Iyy, cbar; ``moment_thrust``: the engines' pitching
+moment from the recorded spool speeds, the aircraft's thrust model and engine positions, a known
+input), CN_m = a_N / (qbar S / m) the measured normal-force
 coefficient (a centred mean of ``moment_cn_window`` samples): alpha's pitching moment is
 (Cma / CNa) CN about the aerodynamic centre, and the 8-Hz accelerometer sees the gusts between
 the vane samples. The gains are states that start at 0 (no prior aerodynamic model; they absorb
@@ -92,6 +94,7 @@ from neurofuzzy.errors import DataWarning, FilterDivergenceError, FilterWarning,
 from neurofuzzy.flight import kinematics as km
 from neurofuzzy.flight.aircraft import Aircraft, load_aircraft
 from neurofuzzy.flight.atmosphere import G0, density, isa_pressure, isa_temperature, speed_of_sound
+from neurofuzzy.flight.engine import thrust
 from neurofuzzy.flight.frames import runway_components, wind_from_direction
 from neurofuzzy.flight.quality import QualityReport, screen_record
 from neurofuzzy.flight.resample import resample, uniform_grid
@@ -168,6 +171,12 @@ class CompatOptions:
             angular acceleration (module docstring, "Moment relation"); ``None`` (default): roll
             and yaw when the record has da and dr, pitch when it has de; ``()``: none. Its noise is
             ``measurement_std["moment_l" / "moment_m" / "moment_n"]`` [rad/s^2].
+        moment_thrust: the pitch relation adds the engines' pitching moment ``sum z_i T_i / Iyy``
+            (thrust from the recorded N2, else N1, and the aircraft's thrust model) as a known
+            part of q_dot; nothing where the record has no spool speeds or the aircraft no thrust
+            model. On the 787-8 (engines 1.19 m below the CG) it is 0.0022 in Cm, half of the
+            aerodynamic Cm's 0.0042 (seed 2008); chosen on the tuning seeds (bench/README.md,
+            issue 10 fifth pass: 787-8 q_dot R^2 +0.005, the 737 unchanged).
         moment_cn_window: samples of the 8-Hz a_N in the centred moving mean that gives the
             pitch relation its CN_m (the accelerometer's 0.0039-g LSB and noise; 1: none).
         std0_moment, std0_moment_damping: prior 1-sigma (mean 0) of the moment-relation
@@ -258,6 +267,7 @@ class CompatOptions:
     q_angular_acceleration_ground: float = 1.0
     q_velocity_ground: float = 0.3
     moment_cn_window: int = 3
+    moment_thrust: bool = True
     q_wind: float = 3.0
     q_accel_bias: float = 1e-5
     q_angle_bias: float = 1e-6
@@ -502,12 +512,37 @@ def _measurement_channels(record, opts: CompatOptions, aircraft: Aircraft, side_
         t, an = t[airborne], an[airborne]
         chans["a_N"] = (t, an, np.zeros(len(t)), _side_force_factor(record, t, aircraft))
     if moment:
-        chans.update(_moment_channels(record, aircraft, moment, opts.moment_cn_window))
+        chans.update(_moment_channels(record, aircraft, moment, opts.moment_cn_window, opts.moment_thrust))
     return chans
 
 
-def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int) -> dict:
-    """Pseudo-measurements of the moment relations of ``axes`` at the control samples (airborne)."""
+def _thrust_pitch_acceleration(record, times: np.ndarray, aircraft: Aircraft) -> np.ndarray:
+    """The engines' pitching acceleration ``sum_i z_i T_i / Iyy`` [rad/s^2] at ``times`` ``(m,)``
+    (thrust T_i along body x at the engine position r_i: M = r_i x (T_i, 0, 0), M_y = z_i T_i),
+    each engine's thrust from its interpolated spool speed (N2, else N1; :func:`engine.thrust`);
+    zeros where the aircraft has no thrust model or the record no spool speed of every engine."""
+    names = {spool: [f"{spool}_{i + 1}" for i in range(len(aircraft.engines))] for spool in ("N2", "N1")}
+    spool = next((s for s, cols in names.items() if all(c in record for c in cols)), None)
+    if aircraft.thrust_model is None or spool is None or not aircraft.engines:
+        return np.zeros(times.shape)
+    t_va, va = _true_airspeed(record)
+    rho = _side_force_factor(record, times, aircraft) * 2.0 * aircraft.mass / aircraft.S
+    if "T_s" in record:
+        temperature = np.interp(times, *_samples(record, "T_s"))
+    else:  # ISA at the pressure height (or sea level)
+        temperature = isa_temperature(np.interp(times, *_samples(record, "h_p")) if "h_p" in record else 0.0)
+    mach = np.interp(times, t_va, va) / speed_of_sound(temperature)
+    moment = np.zeros(times.shape)
+    for engine, name in zip(aircraft.engines, names[spool]):
+        speed = np.interp(times, *_samples(record, name))
+        moment += engine.position[2] * thrust(speed, mach, rho, aircraft.thrust_model, spool=spool)
+    return moment / aircraft.Iyy
+
+
+def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int, thrust_moment: bool = True) -> dict:
+    """Pseudo-measurements of the moment relations of ``axes`` at the control samples (airborne):
+    the angular acceleration the relation does not model (the engines' pitching moment with
+    ``thrust_moment``, else 0) and the relation's inputs."""
     t_va, va = _true_airspeed(record)
     t_an, a_n = _samples(record, "a_N")
     # CN_m = a_N / (qbar S / m) = a_N / (k V^2): the normal-force coefficient the 8-Hz accelerometer
@@ -532,7 +567,9 @@ def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int) -> dict:
         speed = np.interp(t, t_va, va)
         # Q = qbar S l / I = (rho S / (2 m)) m V^2 l / I
         gain = _side_force_factor(record, t, aircraft) * aircraft.mass * speed**2 * length / inertia
-        out[name] = (t, np.zeros(len(t)), gain, length / (2.0 * speed), u, np.interp(t, *second_inputs[second]))
+        known = (_thrust_pitch_acceleration(record, t, aircraft) if thrust_moment and name == "moment_m"
+                 else np.zeros(len(t)))
+        out[name] = (t, known, gain, length / (2.0 * speed), u, np.interp(t, *second_inputs[second]))
     return out
 
 
@@ -758,13 +795,15 @@ def _gravity(record, opts: CompatOptions) -> float:
 
 
 def _moment_inputs(chans: dict, steps: np.ndarray, on_ground: np.ndarray) -> dict[str, np.ndarray]:
-    """The moment relations' inputs ``(Q, s, control, second input)`` at every filter step
-    ``(K, 4)``, linear between their samples, NaN on the ground (where no relation holds)."""
+    """The moment relations' inputs ``(Q, s, control, second input, known acceleration)`` at
+    every filter step ``(K, 5)``, linear between their samples, NaN on the ground (where no
+    relation holds); the known acceleration is the pseudo-measurement's value (the engines'
+    pitching moment)."""
     out = {}
     for name in km.MOMENT_RATE:
         if name in chans:
-            t, _, *inputs = chans[name]
-            aux = np.stack([np.interp(steps, t, a) for a in inputs], axis=1)  # (K, 4)
+            t, known, *inputs = chans[name]
+            aux = np.stack([np.interp(steps, t, a) for a in (*inputs, known)], axis=1)  # (K, 5)
             aux[on_ground] = np.nan
             out[name] = aux
     return out
@@ -782,10 +821,10 @@ def _add_moment_increments(x0: np.ndarray, x1: np.ndarray, Phi: np.ndarray, inpu
     beta1 = km.air_data(x1)[0][2] if lateral else None
     for name in active:
         aux = inputs[name]
-        m0, g0 = km.moment_model(name, x0, aux[k - 1], beta0)
-        m1, g1 = km.moment_model(name, x1, aux[k], beta1)
+        m0, g0 = km.moment_model(name, x0, aux[k - 1, :4], beta0)
+        m1, g1 = km.moment_model(name, x1, aux[k, :4], beta1)
         rate = km.MOMENT_RATE[name]  # g0, g1 are zero at the rate_dot states
-        x1[rate] += m1 - m0
+        x1[rate] += m1 + aux[k, 4] - m0 - aux[k - 1, 4]  # + the known (thrust) acceleration's change
         Phi[rate] += g1 @ Phi - g0
     return x1
 
