@@ -178,12 +178,53 @@ def _score_verdicts(t4: pd.DataFrame) -> dict:
             "targeted": int(targeted.sum()), "targeted identified": int((targeted & identified).sum())}
 
 
-def rescore(folder: Path, config, variants: tuple[str, ...] | None = None) -> pd.DataFrame:
+def local_slopes(seed: int, t4: pd.DataFrame, config) -> pd.DataFrame:
+    """``t4`` (a saved verdict frame) with the local-slope check's ``local_slope`` and
+    ``local_slope_difference`` (:func:`neurofuzzy.analysis.derivatives.local_slope`, ``config``'s
+    ``local_slope_steps``) from flight ``seed`` flown again and processed (read, compat,
+    coefficients; no wind tunnel, no models: a few seconds), on the rows and model inputs of the
+    pipeline's defaults. The reprocessed rows must give the saved ``support`` of every set point
+    whose derivative is about the swept angle (else the code that processes the flight changed
+    since the verdicts were saved: an error)."""
+    from neurofuzzy.analysis.derivatives import (DEFAULT_DELTAS, LONGITUDINAL, derivative_spec, local_slope,
+                                                 local_slope_difference, reference_lengths, set_point_conditions)
+    from neurofuzzy.errors import NeurofuzzyWarning
+    from neurofuzzy.pipeline import PipelineConfig
+
+    pipeline = PipelineConfig()
+    with tempfile.TemporaryDirectory(prefix="natural-") as folder, warnings.catch_warnings():
+        warnings.simplefilter("ignore", NeurofuzzyWarning)
+        _, aircraft, _, record_config = record_flight(seed, Path(folder), derivatives=False)
+        _, _, coefficients = process_recorded(Path(folder), record_config)
+    processed = coefficients.processed
+    rows = processed[processed[pipeline.models.rows].astype(bool)]
+    conditions = set_point_conditions(rows, overrides=pipeline.analysis.set_point_overrides).set_index("condition")
+    lengths, slopes = reference_lengths(aircraft), []
+    for r in t4.itertuples():
+        spec = derivative_spec(r.derivative)
+        sweep = "alpha" if spec.coefficient in LONGITUDINAL else "beta"
+        point = conditions.loc[r.condition].drop("sweep")
+        if spec.input == sweep:
+            near = np.abs(rows[sweep] - point[sweep]) <= config.support_steps * DEFAULT_DELTAS[sweep]
+            if int(near.sum()) != r.support:
+                raise SystemExit(f"seed {seed}: {r.derivative} at {r.condition}: {int(near.sum())} reprocessed rows "
+                                 f"near the set point, {r.support:g} when the verdicts were saved: the processing changed")
+        inputs = pipeline.models.input_sets[pipeline.models.coefficients[spec.coefficient]]
+        slopes.append(local_slope(rows, point.to_dict(), inputs, spec, sweep, steps=config.local_slope_steps,
+                                  lengths=lengths))
+    return t4.assign(local_slope=slopes, local_slope_difference=local_slope_difference(t4["estimate"], slopes))
+
+
+def rescore(folder: Path, config, variants: tuple[str, ...] | None = None, reprocess: bool = False,
+            by_derivative: list | None = None) -> pd.DataFrame:
     """The Table-4 scores of saved verdict frames (``--verdicts``) under another
     ``IdentifiabilityConfig`` (the rule of :func:`neurofuzzy.analysis.ensemble.identifiable` on
     the saved band, excitation, support, disagreement and variance inflation); ``variants``: the
     reconstruction variants whose saved refits (``--reconstruction``) give the reconstruction
-    change (default ``config.reconstruction_variants``; none: no check)."""
+    change (default ``config.reconstruction_variants``; none: no check). The local-slope check
+    enters where the frame has ``local_slope_difference``, or with ``reprocess`` from
+    :func:`local_slopes` (a frame saved before the check). ``by_derivative`` (a list) receives
+    each flight's rescored frame."""
     from neurofuzzy.analysis.derivatives import identifiability_verdict
     from neurofuzzy.analysis.reconstruction_sensitivity import relative_change
 
@@ -197,12 +238,26 @@ def rescore(folder: Path, config, variants: tuple[str, ...] | None = None) -> pd
             if missing:
                 raise SystemExit(f"{path}: no saved refits {missing}; fly with --reconstruction {' '.join(variants)}")
             t4 = relative_change(t4, list(variants))
+        if reprocess and "local_slope_difference" not in t4.columns:
+            t4 = local_slopes(int(path.stem), t4, config)
         t4 = identifiability_verdict(t4, config)
+        if by_derivative is not None:
+            by_derivative.append(t4.assign(seed=int(path.stem)))
         scores = _score_verdicts(t4)
         if set(INPUT_ERROR_VARIANTS) <= set(t4.columns):
             scores.update(_score_input_errors(t4))
         rows.append({"seed": int(path.stem), **scores})
     return pd.DataFrame(rows)
+
+
+def _print_by_derivative(tables: list) -> None:
+    """Per derivative: identified, of them within 15 % of the truth."""
+    t4 = pd.concat(tables, ignore_index=True)
+    t4 = t4[np.isfinite(t4["truth"]) & (t4["truth"] != 0)]
+    identified = t4["identifiable"].astype(bool)
+    within = identified & ((t4["estimate"] - t4["truth"]).abs() <= 0.15 * t4["truth"].abs())
+    table = pd.DataFrame({"identified": identified, "within 15%": within}).groupby(t4["derivative"]).sum()
+    print("\n" + table[table["identified"] > 0].T.to_string())
 
 
 #: SIMEX (Cook & Stefanski 1994): added-noise multiples lambda, draws per lambda
@@ -462,6 +517,10 @@ def main(argv=None) -> int:
                         help="with --stages all: the FLM refits on true inputs/targets and SIMEX (input_error_refits)")
     parser.add_argument("--identifiability", nargs="*", default=[], metavar="KEY=VALUE",
                         help="IdentifiabilityConfig for --rescore (default the code's)")
+    parser.add_argument("--reprocess", action="store_true",
+                        help="with --rescore: fly and process each flight again (no models) for the local-slope "
+                             "check of verdicts saved without it (local_slopes)")
+    parser.add_argument("--by-derivative", action="store_true", help="with --rescore: the totals per derivative")
     parser.add_argument("--reconstruction", nargs="*", default=None, metavar="VARIANT",
                         help="with --stages all: save the refits on these reconstruction variants; with --rescore: "
                              "the variants of the reconstruction-sensitivity check (default the config's; "
@@ -471,13 +530,17 @@ def main(argv=None) -> int:
         from neurofuzzy.analysis.ensemble import IdentifiabilityConfig
 
         config = IdentifiabilityConfig(**{k: float(v) for k, v in (item.split("=", 1) for item in args.identifiability)})
-        scores = rescore(args.rescore, config, None if args.reconstruction is None else tuple(args.reconstruction))
+        tables = [] if args.by_derivative else None
+        scores = rescore(args.rescore, config, None if args.reconstruction is None else tuple(args.reconstruction),
+                         reprocess=args.reprocess, by_derivative=tables)
         print(scores.to_string(index=False))
         total = scores.sum()
         print(f"\n{config}, variants {config.reconstruction_variants if args.reconstruction is None else args.reconstruction}\nidentified {total['identified']}, of them outside 15 %: {total['identified >15%']} "
               f"({total['identified >15%'] / max(total['identified'], 1):.0%}); targeted identified "
               f"{total['targeted identified']} / {total['targeted']}")
         _print_input_errors(total)
+        if tables is not None:
+            _print_by_derivative(tables)
         return 0
     if args.input_errors and args.stages != "all":
         parser.error("--input-errors needs --stages all (the models)")

@@ -148,6 +148,13 @@ analysis:
     # "reconstruction-sensitive"; []: no check
     reconstruction_variants: [no_moment_relation]
     max_reconstruction_change: 0.1
+    # local-slope consistency: the coefficient fitted by least squares on the model's inputs over the
+    # training rows within local_slope_steps steps of the set point in the swept angle; a model
+    # derivative farther than max_local_slope_difference (relative) from that local slope is
+    # "local fit disagrees" (.inf: no check); chosen on the natural tuning flights (bench/README.md,
+    # issue 10 fifth pass)
+    max_local_slope_difference: 0.06
+    local_slope_steps: 1.0
   title: ''                      # empty: from the flight (aircraft, landing or climb, windshear or not)
   r2_target: 0.95                # held-out R^2 a model must reach (the paper's)
 

@@ -18,6 +18,8 @@ from neurofuzzy.analysis.derivatives import (
     derivatives_along_path,
     excitation,
     identifiability,
+    local_slope,
+    local_slope_difference,
     reference_lengths,
     set_point_conditions,
     set_point_table,
@@ -328,12 +330,15 @@ def test_identifiability_rule_and_table():
     training = pd.DataFrame({"alpha": np.linspace(0.0, 6.0, 200) * DEG, "q": 0.0,
                              "alpha_dot": rng.normal(0.0, 0.02, 200), "de": rng.normal(0.0, 0.05, 200),
                              "mach": rng.uniform(0.2, 0.22, 200)})
-    out = identifiability(table, models, conditions=sp, training=training)
+    training["Cm"] = narrow.fn(training)  # the model's own coefficient: the local fit agrees with it
+    out = identifiability(table, models, conditions=sp, training=training, b=B_SPAN, cbar=CBAR)
     cma = out[out.derivative == "Cma"]
     assert cma["reason"].tolist() == ["identified", "identified", "sparse data"]
     # independent inputs: alpha's variance inflation near 0 and 5 deg is about 1 (not inflated)
     assert cma["variance_inflation"].iloc[:2].between(1.0, 1.3).all()
     assert cma["support"].iloc[1] == float(np.sum(np.abs(training["alpha"] - 5 * DEG) <= 2 * DEG))
+    # the local fit of the rows within 1 deg of 5 deg: the quadratic's tangent slope there
+    assert cma["local_slope"].iloc[1] == pytest.approx(CMA + 6.0 * 5 * DEG, rel=5e-3)
     with pytest.raises(ValueError, match="need the set-point conditions"):
         identifiability(table, models, training=training)
     # a narrower alpha envelope: the 10 deg set point is extrapolated, and the table warns
@@ -363,6 +368,7 @@ def test_confounded_inputs_are_not_identified():
     alpha = np.linspace(0.0, 12.0, 2000) * DEG
     de = -0.5 * alpha + rng.normal(0.0, 0.1 * DEG, alpha.size)  # the elevator tracks alpha
     training = pd.DataFrame({"alpha": alpha, "de": de, "q": 0.0, "alpha_dot": 0.0, "mach": 0.21})
+    training["Cm"] = model.fn(training)
     config = IdentifiabilityConfig(0.5, 3.0, max_variance_inflation=10.0)
     out = identifiability(table, models, conditions=sp, training=training, config=config)
     near = np.abs(alpha - 5 * DEG) <= 2 * DEG  # the rows within 2 steps (1 deg) of alpha = 5 deg
@@ -373,10 +379,80 @@ def test_confounded_inputs_are_not_identified():
     assert (at5["reason"] == "inputs confounded").all()
     # the same rows with an independent elevator: identified
     training["de"] = rng.normal(0.0, 2.0 * DEG, alpha.size)
+    training["Cm"] = model.fn(training)
     out = identifiability(table, models, conditions=sp, training=training, config=config)
     assert (out[out.condition == out.condition.iloc[1]]["reason"] == "identified").all()
     with pytest.raises(ValueError, match="no column"):
         identifiability(table, models, conditions=sp, training=training.drop(columns="mach"), config=config)
+
+
+def test_local_slope_is_the_least_squares_slope_near_the_set_point():
+    """Cm = 0.1 - 1.2 alpha - 1.1 de - 20 q cbar/2V, noise-free, with the elevator and q moving:
+    the local fit gives Cma and Cmde exactly, and Cmq per q cbar/2V (the fit's per-rad/s slope
+    times 2V/cbar); too few rows, or an input that does not move near the set point, give NaN."""
+    rng = np.random.default_rng(3)
+    n = 400
+    rows = pd.DataFrame({"alpha": rng.uniform(0.0, 10.0, n) * DEG, "de": rng.normal(0.0, 2.0, n) * DEG,
+                         "q": rng.normal(0.0, 1.0, n) * DEG, "mach": 0.2})
+    rows["Cm"] = 0.1 - 1.2 * rows["alpha"] - 1.1 * rows["de"] - 20.0 * rows["q"] * CBAR / (2 * V0)
+    point = {"alpha": 5 * DEG, "de": 0.0, "q": 0.0, "mach": 0.2, "V": V0}
+    inputs = ["alpha", "de", "q", "mach"]
+    lengths = reference_lengths(b=B_SPAN, cbar=CBAR)
+    assert local_slope(rows, point, inputs, "Cma", "alpha") == pytest.approx(-1.2, rel=1e-9)
+    assert local_slope(rows, point, inputs, "Cmde", "alpha") == pytest.approx(-1.1, rel=1e-9)
+    assert local_slope(rows, point, inputs, "Cmq", "alpha", lengths=lengths) == pytest.approx(-20.0, rel=1e-9)
+    with pytest.raises(ValueError, match="pass lengths"):
+        local_slope(rows, point, inputs, "Cmq", "alpha")
+    # no rows within one step (1 deg) of alpha = 20 deg; the elevator fixed near 5 deg
+    assert math.isnan(local_slope(rows, {**point, "alpha": 20 * DEG}, inputs, "Cma", "alpha"))
+    still = rows.assign(de=np.where(np.abs(rows["alpha"] - 5 * DEG) <= DEG, 0.01, rows["de"]))
+    assert math.isnan(local_slope(still, point, inputs, "Cmde", "alpha"))
+    with pytest.raises(ValueError, match=r"no column\(s\) \['Cm'\]"):
+        local_slope(rows.drop(columns="Cm"), point, inputs, "Cma", "alpha")
+    np.testing.assert_allclose(local_slope_difference([4.0, 4.0, -2.0], [4.4, np.nan, -1.0]), [0.1, math.inf, 0.5])
+
+
+def test_a_model_linear_across_a_kink_fails_the_local_slope_check():
+    """The data have CN with slope 5.8 below alpha = 2.3 deg and 3.25 above (the 787-8's lift
+    table); a model linear across the flown 0-5 deg gives a slope between: the local fit within
+    one step (1 deg) of the set point reads the data's own slope there (5.8 at 0.5 deg, 3.25 at
+    4 deg), the model is more than 6 % off both and is "local fit disagrees"; the same data with
+    one slope (4.4) pass."""
+    alpha = np.linspace(0.0, 5.0, 1001) * DEG
+    kink = 2.3 * DEG
+
+    def rows_of(cn):
+        return pd.DataFrame({"alpha": alpha, "q": 0.0, "mach": 0.2, "CN": cn})
+
+    kinked = rows_of(0.2 + 5.8 * np.minimum(alpha, kink) + 3.25 * np.maximum(alpha - kink, 0.0))
+    slope = np.polyfit(alpha, kinked["CN"], 1)[0]  # the straight line through all the rows
+    model = Analytic(["alpha", "q", "mach"], lambda c: 0.2 + slope * c["alpha"],
+                     {"alpha": (0.0, 5 * DEG), "q": (-0.01, 0.01), "mach": (0.1, 0.3)})
+    models = {"FLM": {"CN": ModelEnsemble([model, model])}}
+    sp = set_point_conditions(kinked.assign(beta=0.0), alpha_deg=(0.5, 4.0), beta_deg=())
+    table = set_point_table(models, sp, ["CNa"])
+    out = identifiability(table, models, conditions=sp, training=kinked).set_index("condition")
+    np.testing.assert_allclose(out["local_slope"], [5.8, 3.25], rtol=1e-9)
+    np.testing.assert_allclose(out["local_slope_difference"], [abs(slope - 5.8) / slope, abs(slope - 3.25) / slope],
+                               rtol=1e-9)
+    assert 3.25 < slope < 5.8 and (out["local_slope_difference"] > 0.06).all()
+    assert (out["reason"] == "local fit disagrees").all() and not out["identifiable"].any()
+    # the check off (inf) leaves them identified; one slope in the data passes it
+    off = identifiability(table, models, conditions=sp, training=kinked,
+                          config=IdentifiabilityConfig(max_local_slope_difference=math.inf))
+    assert off["identifiable"].all()
+    straight = rows_of(0.2 + slope * alpha)
+    assert identifiability(table, models, conditions=sp, training=straight)["identifiable"].all()
+
+
+def test_the_local_slope_check_in_the_rule_and_its_config():
+    flag, reason = identifiable([1.0, 1.0, 1.0], [0.9, 0.9, 0.9], [1.1, 1.1, 1.1], 10.0,
+                                IdentifiabilityConfig(max_local_slope_difference=0.06),
+                                reconstruction_change=[0.0, 0.0, 0.5], local_slope_difference=[0.05, 0.07, 0.07])
+    assert reason.tolist() == ["identified", "local fit disagrees", "reconstruction-sensitive"]
+    for key in ("max_local_slope_difference", "local_slope_steps"):
+        with pytest.raises(ValueError, match=key):
+            IdentifiabilityConfig(**{key: 0.0})
 
 
 def test_models_that_disagree_are_not_identified():

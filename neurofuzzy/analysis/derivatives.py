@@ -51,6 +51,8 @@ __all__ = [
     "common_envelope",
     "identifiability",
     "identifiability_verdict",
+    "local_slope",
+    "local_slope_difference",
     "TABLE4_COLUMNS",
 ]
 
@@ -629,6 +631,18 @@ def _support(
     return float(near.sum())
 
 
+def _near_in_sweep(training: pd.DataFrame, point: Mapping[str, float], columns: Sequence[str], sweep: str,
+                   steps: float, deltas: Mapping[str, float] | None) -> np.ndarray:
+    """``columns`` of the training rows within ``steps`` perturbation steps of ``point`` in the
+    swept angle, ``(n, len(columns))``."""
+    missing = [name for name in columns if name not in training.columns]
+    if missing:
+        raise ValueError(f"identifiability: the training rows have no column(s) {missing}")
+    step = _delta(sweep, (deltas or {}).get(sweep))
+    near = np.abs(training[sweep].to_numpy(dtype=np.float64) - point[sweep]) <= steps * step
+    return training.loc[near, list(columns)].to_numpy(dtype=np.float64)
+
+
 def _variance_inflation(
     training: pd.DataFrame, point: Mapping[str, float], input_names: Sequence[str], perturbed: str, sweep: str,
     deltas: Mapping[str, float] | None, config: IdentifiabilityConfig,
@@ -640,12 +654,7 @@ def _variance_inflation(
 
     (inf where the others reproduce it, or the rows are too few to tell: no more than the
     regressors). Inputs constant over the rows are left out (the intercept holds them)."""
-    missing = [name for name in input_names if name not in training.columns]
-    if missing:
-        raise ValueError(f"identifiability: the training rows have no column(s) {missing}")
-    step = _delta(sweep, (deltas or {}).get(sweep))
-    near = np.abs(training[sweep].to_numpy(dtype=np.float64) - point[sweep]) <= config.support_steps * step
-    local = training.loc[near, list(input_names)].to_numpy(dtype=np.float64)  # (n, k)
+    local = _near_in_sweep(training, point, input_names, sweep, config.support_steps, deltas)  # (n, k)
     if len(local) <= local.shape[1]:
         return math.inf
     j = list(input_names).index(perturbed)
@@ -660,6 +669,54 @@ def _variance_inflation(
     return float(x @ x / (residual @ residual)) if np.any(residual) else math.inf
 
 
+def local_slope(
+    training: pd.DataFrame, point: Mapping[str, float], input_names: Sequence[str], name: str | DerivativeSpec,
+    sweep: str, *, steps: float = 1.0, deltas: Mapping[str, float] | None = None,
+    lengths: ReferenceLengths | None = None,
+) -> float:
+    """The derivative ``name`` from the training rows alone, near the condition ``point``: the
+    least-squares fit of the coefficient on the model's inputs over the rows within ``steps``
+    perturbation steps of the condition in the swept angle,
+
+        C = c_0 + sum_j c_j (x_j - mean x_j),   derivative = c_input (times 2 V / l for a rate
+        derivative, V the condition's airspeed, l = cbar or b: per q cbar/2V, p b/2V ...),
+
+    the model's inputs constant over those rows left out (the intercept holds them). ``NaN`` where
+    the rows are no more than the regressors or the derivative's input does not vary over them.
+    With one step (the default: the span of the central difference of :func:`derivative`) it
+    asks whether the data near the condition show the slope the model gives there, or the model
+    carries it in from rows farther off (a linear cell across a curvature)."""
+    spec = derivative_spec(name)
+    names = list(input_names)
+    if spec.input not in names:
+        raise ValueError(f"local_slope: derivative {spec.name} is about {spec.input!r}, not an input of {names}")
+    rows = _near_in_sweep(training, point, names + [spec.coefficient], sweep, steps, deltas)  # (n, k + 1)
+    x, y = rows[:, :-1], rows[:, -1]
+    j = names.index(spec.input)
+    varying = (x.std(axis=0) > 0) if len(y) else np.zeros(len(names), dtype=bool)  # (k,)
+    if not varying[j] or len(y) <= 1 + int(varying.sum()):
+        return math.nan
+    x = x[:, varying]
+    design = np.column_stack([np.ones(len(y)), x - x.mean(axis=0)])  # (n, 1 + k')
+    slope = float(np.linalg.lstsq(design, y, rcond=None)[0][1 + int(varying[:j].sum())])
+    if spec.reference == "none":
+        return slope
+    if lengths is None:
+        raise ValueError(f"local_slope: derivative {spec.name} is per {spec.input} {spec.reference}/2V: "
+                         "pass lengths= (b and cbar)")
+    if "V" not in point:
+        raise ValueError(f"local_slope: derivative {spec.name}: the condition needs the airspeed 'V' [m/s]")
+    return slope * 2.0 * float(point["V"]) / (lengths.cbar if spec.reference == "cbar" else lengths.b)
+
+
+def local_slope_difference(estimate: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """``|estimate - local| / |estimate|`` per row ``(B,)``; inf where the local fit could not
+    be taken (``NaN``: too few rows near the condition to confirm the model's slope)."""
+    estimate, local = np.asarray(estimate, dtype=np.float64), np.asarray(local, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.isnan(local), math.inf, np.abs(estimate - local) / np.abs(estimate))
+
+
 def identifiability(
     table: pd.DataFrame,
     models: Mapping[str, Mapping[str, AeroModel | ModelEnsemble]],
@@ -668,6 +725,9 @@ def identifiability(
     training: pd.DataFrame | None = None,
     deltas: Mapping[str, float] | None = None,
     config: IdentifiabilityConfig | None = None,
+    aircraft: object | None = None,
+    b: float | None = None,
+    cbar: float | None = None,
 ) -> pd.DataFrame:
     """The identifiability verdict for each row of a Table-4 frame (see :mod:`.ensemble`).
 
@@ -679,11 +739,15 @@ def identifiability(
     perturbed input and in the swept angle) and too few make ``"sparse data"``. Where the table has
     several model labels for a derivative and condition (FLM and FFNN), their relative spread
     ``disagreement`` = (max - min) / mean |estimate| above ``config.max_model_disagreement`` makes
-    ``"models disagree"`` (:mod:`.ensemble`). Returns ``table`` with ``excitation`` (input range
-    over the step), ``relative_width`` ((upper - lower) / |estimate|), ``outside`` (the inputs
-    outside the envelope, ``;``-separated, empty if none or no conditions given), ``support`` (NaN
-    without ``training``), ``disagreement`` (NaN with one label), ``identifiable`` (bool),
-    ``reason``.
+    ``"models disagree"`` (:mod:`.ensemble`). With ``training`` the rows also give each set point's
+    :func:`local_slope` (the training rows' coefficient column needed; ``aircraft`` or ``b`` and
+    ``cbar`` for the rate derivatives), and a model slope more than
+    ``config.max_local_slope_difference`` from it makes ``"local fit disagrees"``. Returns
+    ``table`` with ``excitation`` (input range over the step), ``relative_width`` ((upper - lower)
+    / |estimate|), ``outside`` (the inputs outside the envelope, ``;``-separated, empty if none or
+    no conditions given), ``support``, ``variance_inflation``, ``local_slope`` and
+    ``local_slope_difference`` (NaN without ``training``), ``disagreement`` (NaN with one label),
+    ``identifiable`` (bool), ``reason``.
     """
     config = config or IdentifiabilityConfig()
     if training is not None and conditions is None:
@@ -696,7 +760,8 @@ def identifiability(
         if "condition" not in conditions.columns:
             raise ValueError("identifiability: conditions lack the column 'condition'; use set_point_conditions")
         by_label = {label: row for label, (_, row) in zip(conditions["condition"], conditions.iterrows())}
-    ratios, outside, support, inflation = [], [], [], []
+    lengths = _lengths_if_given(aircraft, b, cbar)
+    ratios, outside, support, inflation, slopes = [], [], [], [], []
     for _, row in table.iterrows():
         if row["model"] not in models:
             raise ValueError(f"identifiability: no models for label {row['model']!r} (given {sorted(models)})")
@@ -713,10 +778,13 @@ def identifiability(
         if training is None:
             support.append(np.nan)
             inflation.append(np.nan)
+            slopes.append(np.nan)
         else:
             sweep = by_label[row["condition"]]["sweep"]
             support.append(_support(training, point, (spec.input, sweep), deltas, config))
             inflation.append(_variance_inflation(training, point, model.input_names, spec.input, sweep, deltas, config))
+            slopes.append(local_slope(training, point, model.input_names, spec, sweep, steps=config.local_slope_steps,
+                                      deltas=deltas, lengths=lengths))
     out = table.copy()
     out["excitation"] = np.asarray(ratios, dtype=np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -724,6 +792,9 @@ def identifiability(
     out["outside"] = outside
     out["support"] = np.asarray(support, dtype=np.float64)
     out["variance_inflation"] = np.asarray(inflation, dtype=np.float64)
+    out["local_slope"] = np.asarray(slopes, dtype=np.float64)
+    out["local_slope_difference"] = (np.nan if training is None
+                                     else local_slope_difference(out["estimate"], out["local_slope"]))
     # spread of the model kinds' estimates at the same derivative and condition
     estimates = out.groupby(["derivative", "condition"])["estimate"]
     spread = estimates.transform("max") - estimates.transform("min")
@@ -737,8 +808,8 @@ def identifiability_verdict(table: pd.DataFrame, config: IdentifiabilityConfig |
     """The verdict of :func:`~neurofuzzy.analysis.ensemble.identifiable` on the columns of an
     identifiability table (:func:`identifiability`'s, or one read back from its CSV), under
     ``config``: ``table`` with ``identifiable`` and ``reason`` (re)set. ``support``,
-    ``variance_inflation`` and ``reconstruction_change`` enter where the table has them (NaN
-    support or inflation: not checked, as without training rows)."""
+    ``variance_inflation``, ``reconstruction_change`` and ``local_slope_difference`` enter where the
+    table has them (NaN: not checked, as without training rows)."""
     missing = {"estimate", "lower", "upper", "excitation", "outside", "disagreement"} - set(table.columns)
     if missing:
         raise ValueError(f"identifiability_verdict: the table lacks the column(s) {sorted(missing)}")
@@ -755,7 +826,8 @@ def identifiability_verdict(table: pd.DataFrame, config: IdentifiabilityConfig |
                                 extrapolated=outside, support=column("support", math.inf),
                                 disagreement=out["disagreement"].to_numpy(dtype=np.float64),
                                 variance_inflation=column("variance_inflation", 0.0),
-                                reconstruction_change=column("reconstruction_change", 0.0))
+                                reconstruction_change=column("reconstruction_change", 0.0),
+                                local_slope_difference=column("local_slope_difference", 0.0))
     out["identifiable"] = flag
     out["reason"] = reason
     return out

@@ -133,6 +133,10 @@ class IdentifiabilityConfig:
     the reconstruction-sensitivity check refits the models
     (:data:`neurofuzzy.analysis.reconstruction_sensitivity.VARIANTS`; empty: no check);
     ``max_reconstruction_change``: the largest relative change of the derivative over them.
+    ``max_local_slope_difference``: the model's derivative at most this fraction of its value from
+    the local fit of the training rows near the condition
+    (:func:`neurofuzzy.analysis.derivatives.local_slope`, over the rows within
+    ``local_slope_steps`` perturbation steps in the swept angle); ``.inf``: no check.
     """
 
     max_relative_width: float = 0.5
@@ -143,10 +147,13 @@ class IdentifiabilityConfig:
     max_variance_inflation: float = math.inf
     reconstruction_variants: tuple[str, ...] = ("no_moment_relation",)
     max_reconstruction_change: float = 0.1
+    max_local_slope_difference: float = 0.06
+    local_slope_steps: float = 1.0
 
     def __post_init__(self) -> None:
         for key in ("max_relative_width", "min_excitation", "min_support", "support_steps",
-                    "max_model_disagreement", "max_variance_inflation", "max_reconstruction_change"):
+                    "max_model_disagreement", "max_variance_inflation", "max_reconstruction_change",
+                    "max_local_slope_difference", "local_slope_steps"):
             if not getattr(self, key) > 0:
                 raise ValueError(f"IdentifiabilityConfig: {key} must be positive, got {getattr(self, key)!r}")
         unknown = [name for name in self.reconstruction_variants if name not in VARIANTS]
@@ -167,6 +174,7 @@ def identifiable(
     disagreement: np.ndarray | None = None,
     variance_inflation: np.ndarray | None = None,
     reconstruction_change: np.ndarray | None = None,
+    local_slope_difference: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The identifiability rule, element-wise over ``(B,)`` arrays.
 
@@ -176,10 +184,13 @@ def identifiable(
     (NaN: a single kind, no check); ``variance_inflation`` (``(B,)``, optional) that of the
     perturbed input near the condition; ``reconstruction_change`` (``(B,)``, optional) the
     largest relative change of the derivative over the reconstruction variants (NaN: not
-    checked; :mod:`.reconstruction_sensitivity`). Returns ``(flag (B,) bool, reason (B,) str)``
+    checked; :mod:`.reconstruction_sensitivity`); ``local_slope_difference`` (``(B,)``, optional)
+    the relative distance of the derivative from the local fit of the training rows near the
+    condition (inf: too few rows to take it). Returns ``(flag (B,) bool, reason (B,) str)``
     with reasons, in this order of precedence, ``"no ensemble"`` (NaN band), ``"extrapolated"``,
     ``"sparse data"``, ``"input not excited"``, ``"inputs confounded"``, ``"band too wide"``,
-    ``"models disagree"``, ``"reconstruction-sensitive"`` and ``"identified"``.
+    ``"models disagree"``, ``"reconstruction-sensitive"``, ``"local fit disagrees"`` and
+    ``"identified"``.
     """
     config = config or IdentifiabilityConfig()
     estimate, lower, upper = (np.asarray(a, dtype=np.float64) for a in (estimate, lower, upper))
@@ -197,10 +208,12 @@ def identifiable(
                       else ~(np.asarray(variance_inflation, dtype=np.float64) <= config.max_variance_inflation))
         sensitive = (np.zeros(estimate.shape, dtype=bool) if reconstruction_change is None
                      else np.asarray(reconstruction_change, dtype=np.float64) > config.max_reconstruction_change)
+        local = (np.zeros(estimate.shape, dtype=bool) if local_slope_difference is None
+                 else np.asarray(local_slope_difference, dtype=np.float64) > config.max_local_slope_difference)
     reason = np.select(
-        [no_band, outside, sparse, not_excited, confounded, too_wide, disagree, sensitive],
+        [no_band, outside, sparse, not_excited, confounded, too_wide, disagree, sensitive, local],
         ["no ensemble", "extrapolated", "sparse data", "input not excited", "inputs confounded", "band too wide",
-         "models disagree", "reconstruction-sensitive"],
+         "models disagree", "reconstruction-sensitive", "local fit disagrees"],
         default="identified",
     )
     return reason == "identified", reason

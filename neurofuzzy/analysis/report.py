@@ -573,6 +573,8 @@ _REASONS = {
     "no ensemble": "the model has no ensemble, so no band",
     "reconstruction-sensitive": "the derivative moves when the flight is reprocessed under another defensible "
                                 "setting of the compatibility check (the filter's own model shapes it, not the data alone)",
+    "local fit disagrees": "a straight-line fit of the data near the set point gives another slope than the model "
+                           "(the model carries the slope in from data farther off)",
 }
 
 

@@ -175,7 +175,7 @@ def analyse_models(
     table4 = pd.concat(parts, ignore_index=True)
     # the models were trained on the flight's airborne rows: their density is the support
     verdict = identifiability(table4, models, conditions=set_points, training=airborne,
-                              config=config.identifiability)
+                              config=config.identifiability, aircraft=lengths)
     model_histories = {}
     for label in labels:
         with envelope(label, "derivatives along the path (Figs. 6-7)"):

@@ -16,7 +16,8 @@ Sections, in the order the stages run:
   effect, hysteresis, identifiability: the rule of
   :class:`~neurofuzzy.analysis.ensemble.IdentifiabilityConfig`, with the reconstruction-sensitivity
   check's ``reconstruction_variants`` and ``max_reconstruction_change``, which ``analyse`` runs
-  as its ``sensitivity`` stage);
+  as its ``sensitivity`` stage, and the local-slope check's ``max_local_slope_difference`` and
+  ``local_slope_steps``);
 - ``windshear``: :class:`~neurofuzzy.analysis.windshear.WindshearConfig`;
 - ``threads``: torch's intra-op threads (``null``: chosen per problem from the free cores).
 
