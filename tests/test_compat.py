@@ -334,6 +334,29 @@ def test_pitch_relation_carries_the_engines_pitching_moment(turning_record):
     np.testing.assert_array_equal(off[1], 0.0)
 
 
+def test_relations_stop_at_the_last_sample_without_weight_on_wheels(turning_record):
+    # the contact lies anywhere between the last wow sample without weight and the first with
+    # it: the moment relations (controls and the centred mean of CN_m) stop at the former, so a
+    # gear spike of a_N after it reaches no relation; the step noise keeps the midpoint rule
+    record = FDRRecord(dict(turning_record.channels), turning_record.meta)
+    t_an = record["a_N"].t
+    contact = float(t_an[len(t_an) // 2])
+    t_wow = np.arange(0.0, t_an[-1], 0.25)
+    last_air = float(t_wow[t_wow < contact][-1])
+    record.channels["wow"] = Channel("wow", t_wow, (t_wow >= contact).astype(float), "", 4.0)
+    aircraft = load_aircraft()
+    times = np.array([last_air - 0.01, last_air + 0.01, 0.5 * (last_air + contact) + 0.13])
+    np.testing.assert_array_equal(compat._on_ground(record, times, aircraft, possibly=True), [False, True, True])
+    np.testing.assert_array_equal(compat._on_ground(record, times, aircraft), [False, False, True])
+    record.channels["de"] = Channel("de", t_an[::2], np.zeros(len(t_an[::2])), "rad", 4.0)
+    quiet = compat._moment_channels(record, aircraft, ("pitch",), 3)["moment_m"]
+    spike = record["a_N"].values + np.where(t_an > last_air, 30.0, 0.0)  # the gear's force after the last sample
+    record.channels["a_N"] = Channel("a_N", t_an, spike, "m/s^2", 8.0)
+    t, *_, second = compat._moment_channels(record, aircraft, ("pitch",), 3)["moment_m"]
+    assert t[-1] <= last_air
+    np.testing.assert_array_equal(second, quiet[-1])
+
+
 def test_moment_relation_option(turning_record):
     with pytest.raises(ValueError, match="moment_relation"):
         CompatOptions(moment_relation=("roll", "heave"))

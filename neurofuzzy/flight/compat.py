@@ -410,11 +410,18 @@ def _true_airspeed(record) -> tuple[np.ndarray, np.ndarray]:
     return t, mach * speed_of_sound(np.interp(t, tt, ts))
 
 
-def _on_ground(record, times: np.ndarray, aircraft: Aircraft) -> np.ndarray:
-    """Boolean ``(m,)``: weight on wheels (``wow``) or radio height below the gear height + 1 m."""
+def _on_ground(record, times: np.ndarray, aircraft: Aircraft, *, possibly: bool = False) -> np.ndarray:
+    """Boolean ``(m,)``: weight on wheels (``wow`` interpolated, > 0.5), or radio height below the
+    gear height + 1 m. ``possibly``: with ``wow``, weight on wheels at the sample at or after a
+    time or at the one before it (the contact can be anywhere between a sample without weight and
+    the next with it): where the gear's forces must not enter an airborne relation."""
     if "wow" in record:
         t, wow = _samples(record, "wow")
-        return np.interp(times, t, wow) > 0.5
+        if not possibly:
+            return np.interp(times, t, wow) > 0.5
+        on = wow > 0.5
+        after = np.minimum(np.searchsorted(t, times), len(t) - 1)
+        return on[after] | on[np.maximum(after - 1, 0)]
     if "h_radio" in record:
         t, hr = _samples(record, "h_radio")
         return np.interp(times, t, hr) < aircraft.gear_height + 1.0
@@ -545,6 +552,8 @@ def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int, thrust_mo
     ``thrust_moment``, else 0) and the relation's inputs."""
     t_va, va = _true_airspeed(record)
     t_an, a_n = _samples(record, "a_N")
+    airborne = ~_on_ground(record, t_an, aircraft, possibly=True)  # the mean must not reach the gear's forces
+    t_an, a_n = t_an[airborne], a_n[airborne]
     # CN_m = a_N / (qbar S / m) = a_N / (k V^2): the normal-force coefficient the 8-Hz accelerometer
     # measures (its bias over k V^2 goes into m_0)
     cn_measured = a_n / (_side_force_factor(record, t_an, aircraft) * np.interp(t_an, t_va, va) ** 2)
@@ -562,7 +571,7 @@ def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int, thrust_mo
         if name not in (MOMENT_AXES[a][0] for a in axes):
             continue
         t, u = _samples(record, control)
-        airborne = ~_on_ground(record, t, aircraft)
+        airborne = ~_on_ground(record, t, aircraft, possibly=True)
         t, u = t[airborne], u[airborne]
         speed = np.interp(t, t_va, va)
         # Q = qbar S l / I = (rho S / (2 m)) m V^2 l / I
