@@ -41,7 +41,9 @@ each named variant of :data:`neurofuzzy.analysis.reconstruction_sensitivity.VARI
 default reconstruction, ``refit``); ``--rescore DIR --reconstruction VARIANT ...
 --identifiability max_reconstruction_change=X`` scores the reconstruction-sensitivity check
 under any subset of them and limit (without ``--reconstruction``: the config's variants;
-``--reconstruction`` alone: no check). A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
+``--reconstruction`` alone: no check). ``--rescore DIR --reprocess`` adds the local-slope check
+(:func:`local_slopes`) to verdicts saved without it: each flight flown again and processed
+(no models, a few seconds), its rows checked to reproduce the saved support. A flight that fails is a row with its ``error``. ``--stages compat`` stops after the coefficients
 (no models, no Table 3/4; a minute for 12 flights on 2 cores), ``all`` (default) runs the whole of
 ``analyse`` (about a minute per flight per core). One torch thread per worker process.
 """

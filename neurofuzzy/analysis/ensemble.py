@@ -41,6 +41,16 @@ takes the identified set points from 87 to 39 and those within 15 % of the truth
 72 %; it removes the rate and lateral moment derivatives nearly wholesale (Clb, Clp, Cnb, Cndr,
 Cnr: the relation shapes them, right or wrong) and cannot see the CNa, Cma, Cmde errors no
 variant moves (bench/README.md, Issue 10 fourth pass).
+
+The local-slope check (``max_local_slope_difference``, ``local_slope_steps``) asks the training
+rows themselves: the coefficient fitted by least squares on the model's inputs over the rows within
+one step of the set point in the swept angle (:func:`neurofuzzy.analysis.derivatives.local_slope`),
+and a model derivative more than 6 % from that local slope is "local fit disagrees": the model
+carries its slope there in from data farther off. Chosen on the same tuning flights (39 -> 25
+identified, 72 -> 80 % within 15 %; bench flights 75 -> 51, 69 -> 78 %); it cannot see an error
+the processed data hold near the set point too (the 787-8's CNa step, which the reconstruction
+blurs; CYb, which follows its prior), and on the doublet scenario it removes 6 of the 9 right set
+points (bench/README.md, Issue 10 fifth pass): a flight test may want it off (``.inf``).
 """
 
 from __future__ import annotations
