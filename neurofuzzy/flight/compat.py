@@ -61,7 +61,8 @@ the vane samples. The gains are states that start at 0 (no prior aerodynamic mod
 the inertia coupling through Ixz), so a relation says only that the angular accelerations follow
 the recorded controls, sideslip and rates linearly with slowly varying gains; l_0, m_0, n_0
 follow trims, flaps and thrust asymmetry. By default each relation runs where the record has its
-controls (da and dr; de). The air data enter only as inputs (zero gradient), so the relations
+controls (da and dr; de), airborne up to the last ``wow`` sample without weight (the contact lies
+anywhere up to the next one: the gear's touchdown forces must reach no relation). The air data enter only as inputs (zero gradient), so the relations
 never move the wind. Over each filter step the change of Q (theta . phi), with the inputs linear
 between their samples, is added to p_dot, q_dot, r_dot: the random walk is on what the relations
 leave unexplained, so it does not shrink their gains.
