@@ -51,6 +51,7 @@ compat:
   q_angular_acceleration_ground: 1.0  # added on the ground (the gear's moments)
   q_velocity_ground: 0.3         # added on the ground (the gear's impulses between accelerometer samples)
   moment_cn_window: 3            # samples of the 8-Hz a_N averaged for the pitch relation's CN
+  moment_thrust: true            # the pitch relation adds the engines' pitching moment (sum z_i T_i / Iyy, spool speeds)
   q_wind: 3.0                    # random walk of the wind [m/s/sqrt(s)]; about 1 suits a smooth wind
   q_accel_bias: 1.0e-05          # [m/s^2/sqrt(s)]
   q_angle_bias: 1.0e-06          # [rad/sqrt(s)]
