@@ -116,7 +116,7 @@ def test_default_main_job_finds_the_microburst_and_fits_the_force_coefficients(d
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
     "known miss, measured on natural:0 (the 737 through a microburst, no identification inputs) on "
-    "2026-12-22: held-out R^2 of 8 of 12 models >= 0.95; Cm FLM 0.941, Cm FFNN 0.914, Cn FLM 0.931, "
+    "2026-12-22: held-out R^2 of 8 of 12 models >= 0.95; Cm FLM 0.942, Cm FFNN 0.925, Cn FLM 0.932, "
     "Cn FFNN 0.909, Cl FFNN 0.944 (the moment coefficients from 4-Hz attitudes without rate gyros or "
     "control inputs that excite them; over the natural family 1 of 24 flights has all 12: bench/README.md, "
     "Issue 10)"))
@@ -130,7 +130,7 @@ def test_default_main_job_models_reach_the_table3_target(default_main_job):
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
     "known miss, measured on natural:0 on 2026-12-22 (with the reconstruction-sensitivity check): of the "
-    "targeted derivatives only CNa and CYb (both models) have an identified set point; the moment "
+    "targeted derivatives only CNa (FLM) and CYb (both models) have an identified set point; the moment "
     "derivatives (Cma, Cmde, Cnb, Cndr) are excited only by the autopilot and turbulence on a natural "
     "flight, and where they were called identified they moved with the filter's moment relations"))
 def test_default_main_job_identifies_every_targeted_derivative(default_main_job):
@@ -142,17 +142,17 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
 @pytest.mark.parametrize("model", [
     pytest.param("FLM", marks=pytest.mark.xfail(strict=False, reason=(
         "known miss, measured on natural:0 on 2026-12-22: the FLM's CNa at alpha = 5 deg is called identified "
-        "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 69 % of the derivatives "
-        "called identified are within 15 % (bench/README.md, Issue 10, fourth pass): CNa's error is the FLM's "
-        "linear cells across the truth's step at alpha = 0, which no reprocessing moves"))),
-    pytest.param("FFNN", marks=pytest.mark.xfail(strict=False, reason=(
-        "known miss, measured on natural:0 on 2026-12-22: the FFNN's CNa at alpha = 5 deg is called "
-        "identified 18.2 % off (CYb 13.8 %); its Cmde, 49.8 % off, is now 'reconstruction-sensitive', not "
-        "identified (bench/README.md, Issue 10, fourth pass)"))),
+        "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 86 % of the derivatives "
+        "called identified are within 15 % (bench/README.md, Issue 10, fifth pass); the wrong ones are mostly "
+        "CNa, whose processed rows carry a blurred slope that the models and a local fit agree on"))),
+    # measured on natural:0 on 2026-12-22: the FFNN's one identified targeted set point is CYb at
+    # beta = 0, 13.8 % off; its CNa (18.2 % off) is no longer called identified
+    "FFNN",
 ])
 def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
     """The identifiability verdict stays honest on the natural flight: every targeted set point
     that the tool calls identified for a model is within 15 % of JSBSim's own derivative."""
     _, rows = default_main_job
     called = rows[rows["model"] == model]
+    assert len(called), f"the {model} has no identified targeted set point: nothing to check"
     assert (called["error"] <= 0.15).all(), called
