@@ -146,7 +146,7 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
         "called identified are within 15 % (bench/README.md, Issue 10, fifth pass); the wrong ones are mostly "
         "CNa, whose processed rows carry a blurred slope that the models and a local fit agree on"))),
     # measured on natural:0 on 2026-12-22: the FFNN's one identified targeted set point is CYb at
-    # beta = 0, 13.8 % off; its CNa (18.2 % off) is no longer called identified
+    # beta = 0, 10.8 % off; its CNa (18.2 % off at the last stop) is no longer called identified
     "FFNN",
 ])
 def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
