@@ -183,6 +183,9 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     assert any(w.startswith("EnvelopeWarning: ") for w in diagnostics["warnings"]["analysis"])
     assert set(diagnostics["seconds"]) == {"read", "compat", "coefficients", "models", "windshear", "analysis",
                                            "sensitivity", "report"}
+    # the command line's [i/n] counter counts the stages analyse runs
+    from neurofuzzy.commands.analyse import N_STAGES
+    assert len(diagnostics["seconds"]) == N_STAGES
     # the reconstruction-sensitivity check (default: the moment relations off) refitted every model
     sensitivity = pd.read_csv(out / "data_reconstruction_sensitivity.csv")
     assert diagnostics["sensitivity"]["variants"] == ["no_moment_relation"]

@@ -23,7 +23,7 @@ from neurofuzzy.commands import COMMANDS
 from neurofuzzy.commands._console import USER_ERRORS, StepPrinter, error_line, plain
 from neurofuzzy.commands._options import add_config_arguments, add_record_arguments, output_folder, resolve_config
 
-N_STAGES = 7
+N_STAGES = 8  # read, compat, coefficients, models, windshear, analysis, sensitivity, report
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
