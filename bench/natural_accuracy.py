@@ -154,15 +154,16 @@ def _spline_reference(record, times: np.ndarray, truth: pd.DataFrame) -> dict[st
 
 
 def _flight(seed: int, stages: str, options: dict, keep: Path | None, verdicts: Path | None,
-            input_errors: bool = False, reconstruction: tuple[str, ...] = ()) -> dict:
+            input_errors: bool = False, reconstruction: tuple[str, ...] = (), grid: str = "flown") -> dict:
     """Every measure of one flight (a worker process); its files go under ``keep`` or a temporary
-    folder removed afterwards; its Table-4 verdicts with the truth to ``verdicts/<seed>.csv``."""
+    folder removed afterwards; its Table-4 verdicts with the truth to ``verdicts/<seed>.csv``;
+    ``grid``: the set points' (``analysis.set_points.grid``)."""
     try:
         if keep is not None:
-            row = _measure(seed, stages, options, Path(keep), verdicts, input_errors, reconstruction)
+            row = _measure(seed, stages, options, Path(keep), verdicts, input_errors, reconstruction, grid)
         else:
             with tempfile.TemporaryDirectory(prefix="natural-") as folder:
-                row = _measure(seed, stages, options, Path(folder), verdicts, input_errors, reconstruction)
+                row = _measure(seed, stages, options, Path(folder), verdicts, input_errors, reconstruction, grid)
     except Exception as exc:  # one flight's failure is a row of the table, not the end of the run
         row = {"seed": seed, "error": f"{type(exc).__name__}: {exc}"}
     if verdicts is not None:
@@ -171,13 +172,16 @@ def _flight(seed: int, stages: str, options: dict, keep: Path | None, verdicts: 
 
 
 def _score_verdicts(t4: pd.DataFrame) -> dict:
-    """Identified set points, those outside 15 % of the truth, targeted ones identified."""
+    """Identified set points, those outside 15 % of the truth, targeted ones identified; of the
+    targeted, those at flown conditions (not called extrapolated: the issue's denominator)."""
     t4 = t4[np.isfinite(t4["truth"]) & (t4["truth"] != 0)]
     error = (t4["estimate"] - t4["truth"]).abs() / t4["truth"].abs()
     identified = t4["identifiable"].astype(bool)
     targeted = t4["derivative"].isin(TARGETED)
+    flown = targeted & (t4["reason"] != "extrapolated")
     return {"identified": int(identified.sum()), "identified >15%": int((identified & (error > 0.15)).sum()),
-            "targeted": int(targeted.sum()), "targeted identified": int((targeted & identified).sum())}
+            "targeted": int(targeted.sum()), "targeted identified": int((targeted & identified).sum()),
+            "targeted flown": int(flown.sum())}
 
 
 def local_slopes(seed: int, t4: pd.DataFrame, config) -> pd.DataFrame:
@@ -200,7 +204,9 @@ def local_slopes(seed: int, t4: pd.DataFrame, config) -> pd.DataFrame:
         _, _, coefficients = process_recorded(Path(folder), record_config)
     processed = coefficients.processed
     rows = processed[processed[pipeline.models.rows].astype(bool)]
-    conditions = set_point_conditions(rows, overrides=pipeline.analysis.set_point_overrides).set_index("condition")
+    conditions = set_point_conditions(rows, overrides=pipeline.analysis.set_point_overrides,
+                                      **dict(zip(("alpha_deg", "beta_deg"), pipeline.analysis.set_points.angles(rows))))
+    conditions = conditions.set_index("condition")
     lengths, slopes = reference_lengths(aircraft), []
     for r in t4.itertuples():
         spec = derivative_spec(r.derivative)
@@ -395,7 +401,7 @@ def process_recorded(folder: Path, config):
 
 
 def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path | None = None,
-             input_errors: bool = False, reconstruction: tuple[str, ...] = ()) -> dict:
+             input_errors: bool = False, reconstruction: tuple[str, ...] = (), grid: str = "flown") -> dict:
     import torch
 
     torch.set_num_threads(1)
@@ -409,6 +415,8 @@ def _measure(seed: int, stages: str, options: dict, keep: Path, verdicts: Path |
     folder = keep / f"natural-{seed}"
     # with the compat stages only, no Table 4: the wind tunnel along the path is not needed
     flight, aircraft, truth, config = record_flight(seed, folder, options, derivatives=stages == "all")
+    config = dataclasses.replace(config, analysis=dataclasses.replace(
+        config.analysis, set_points=dataclasses.replace(config.analysis.set_points, grid=grid)))
     scenario = flight.scenario
     row = {k: flight.story[k] for k in ("seed", "aircraft", "story", "turbulence")}
     with warnings.catch_warnings():
@@ -506,6 +514,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=None, help="flights of the family (default BENCH_SEEDS)")
     parser.add_argument("--tuning", action="store_true", help="the tuning seeds (TUNING_SEEDS) instead")
+    parser.add_argument("--set-points", choices=("flown", "paper"), default="flown",
+                        help="the grid of the Table-4 set points (analysis.set_points.grid; default flown)")
     parser.add_argument("--stages", choices=("compat", "all"), default="all")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--set", nargs="*", default=[], metavar="OPTION=VALUE", help="CompatOptions for every flight")
@@ -539,7 +549,7 @@ def main(argv=None) -> int:
         total = scores.sum()
         print(f"\n{config}, variants {config.reconstruction_variants if args.reconstruction is None else args.reconstruction}\nidentified {total['identified']}, of them outside 15 %: {total['identified >15%']} "
               f"({total['identified >15%'] / max(total['identified'], 1):.0%}); targeted identified "
-              f"{total['targeted identified']} / {total['targeted']}")
+              f"{total['targeted identified']} / {total['targeted']} ({total['targeted flown']} at flown conditions)")
         _print_input_errors(total)
         if tables is not None:
             _print_by_derivative(tables)
@@ -556,7 +566,8 @@ def main(argv=None) -> int:
         rows = pd.DataFrame(list(pool.map(_flight, seeds, [args.stages] * len(seeds), [options] * len(seeds),
                                           [args.keep] * len(seeds), [args.verdicts] * len(seeds),
                                           [args.input_errors] * len(seeds),
-                                          [tuple(args.reconstruction or ())] * len(seeds))))
+                                          [tuple(args.reconstruction or ())] * len(seeds),
+                                          [args.set_points] * len(seeds))))
     if args.csv is not None:
         rows.to_csv(args.csv, index=False)
     with pd.option_context("display.width", 250, "display.max_columns", 60, "display.float_format", "{:.3g}".format):

@@ -122,6 +122,12 @@ analysis:
   lateral_path: [CYb, Cnb, Cnr, Cndr, Clb, Clp]      # Fig. 7
   oscillatory_path: [CNa_osc, Cma_osc, Cmq_osc, Cnr_osc]
   path_model: FLM                # the model whose derivatives are drawn along the path and analysed (the paper's)
+  set_points:                    # the angles of the Table-4 set points
+    grid: flown                  # flown: alpha and beta at the quantiles of the airborne rows; paper: the fixed angles below
+    quantiles: [0.1, 0.5, 0.9]
+    resolution_deg: 0.1          # flown angles rounded to this
+    alpha_deg: [0.0, 5.0, 10.0]  # grid: paper (the paper's Table 4)
+    beta_deg: [0.0, -5.0, -10.0]
   set_point_overrides: {}        # inputs fixed at the set points besides the defaults, SI (e.g. {da: 0.0, dr: 0.0})
   ground_effect:
     alpha_deg: 3.0

@@ -10,6 +10,7 @@ import torch
 from neurofuzzy.analysis.derivatives import (
     DERIVATIVES,
     TABLE4_COLUMNS,
+    SetPointConfig,
     autograd_gradient,
     central_difference,
     common_envelope,
@@ -178,7 +179,11 @@ def test_set_point_conditions_follow_table4_rules():
     air = fl[fl["airborne"]]
     np.testing.assert_allclose(sp["alpha"][:3], np.array([0, 5, 10]) * DEG)
     np.testing.assert_allclose(sp["beta"][3:], np.array([0, -5, -10]) * DEG)
-    np.testing.assert_allclose(sp["beta"][:3], 0.0)
+    # the flight never flew zero sideslip (beta 0.01 rad throughout): the alpha sweep takes the
+    # flown value nearest to zero; where it crosses zero, zero
+    np.testing.assert_allclose(sp["beta"][:3], 0.01)
+    crossing = set_point_conditions(fl.assign(beta=np.linspace(-0.02, 0.03, len(fl))))
+    np.testing.assert_allclose(crossing["beta"][:3], 0.0)
     np.testing.assert_allclose(sp["alpha"][3:], air["alpha"].mean())
     np.testing.assert_allclose(sp["de"], air["de"].mean())  # controls at their flight (airborne) mean
     for name in ("alpha_dot", "q", "r", "p", "phi", "dr"):
@@ -187,6 +192,38 @@ def test_set_point_conditions_follow_table4_rules():
     np.testing.assert_allclose(sp["hdot"], air["hdot"].max())
     with pytest.raises(ValueError, match="override 'zz'"):
         set_point_conditions(fl, overrides={"zz": 1.0})
+
+
+def test_flown_set_points_are_the_quantiles_of_the_flown_angles():
+    """alpha uniform over 2..6 deg and beta over -3..+1 deg: the 10/50/90 % quantiles are
+    2.4/4/5.6 and -2.6/-1/+0.6 deg; the paper's grid ignores the flight."""
+    n = 401
+    fl = pd.DataFrame({"alpha": np.linspace(2.0, 6.0, n) * DEG, "beta": np.linspace(-3.0, 1.0, n) * DEG})
+    alpha, beta = SetPointConfig().angles(fl)
+    np.testing.assert_allclose(alpha, (2.4, 4.0, 5.6))
+    np.testing.assert_allclose(beta, (-2.6, -1.0, 0.6))
+    assert SetPointConfig(grid="paper").angles(fl) == ((0.0, 5.0, 10.0), (0.0, -5.0, -10.0))
+    # a flight that held one angle: its quantiles round to one set point, given once
+    steady = fl.assign(beta=0.5 * DEG)
+    assert SetPointConfig().angles(steady)[1] == (0.5,)
+    conditions = set_point_conditions(fl, alpha_deg=alpha, beta_deg=beta)
+    assert list(conditions["condition"]) == ["alpha=2.4 deg", "alpha=4 deg", "alpha=5.6 deg",
+                                             "beta=-2.6 deg", "beta=-1 deg", "beta=0.6 deg"]
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"quantiles": (0.1, 1.5)}, "quantiles"), ({"quantiles": ()}, "quantiles"),
+    ({"resolution_deg": 0.0}, "resolution_deg"), ({"alpha_deg": (5.0, math.nan)}, "alpha_deg"),
+])
+def test_set_point_config_rejects_bad_values(bad, match):
+    with pytest.raises(ValueError, match=match):
+        SetPointConfig(**bad)
+
+
+def test_flown_set_points_need_finite_angles():
+    fl = pd.DataFrame({"alpha": [0.05, np.nan, 0.06], "beta": [0.0, 0.0, 0.0]})
+    with pytest.raises(ValueError, match="finite 'alpha'.*1 not finite"):
+        SetPointConfig().angles(fl)
 
 
 def test_a_set_point_held_near_zero_lies_inside_every_models_envelope():

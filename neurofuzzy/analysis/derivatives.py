@@ -20,7 +20,7 @@ import math
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 import pandas as pd
@@ -43,6 +43,7 @@ __all__ = [
     "autograd_gradient",
     "derivative",
     "derivatives_along_path",
+    "SetPointConfig",
     "set_point_conditions",
     "set_point_table",
     "set_point_truth",
@@ -410,6 +411,54 @@ CONTROL_INPUTS = ("de", "da", "dr", "ds", "df")
 _MEAN_INPUTS = ("mach", "V", "h", "h_b")
 
 
+@dataclass(frozen=True)
+class SetPointConfig:
+    """The angles of the Table-4 set points (``analysis.set_points`` of a pipeline config).
+
+    ``grid="flown"`` (the default): alpha and beta at the ``quantiles`` of the flight's airborne
+    rows, rounded to ``resolution_deg`` (a value repeated by the rounding once): the conditions the
+    aircraft flew. A natural approach flies alpha 2-6 deg and beta within a few degrees of zero, so
+    the paper's set points at alpha 0 and 10 deg and beta -5 and -10 deg lie outside its data and
+    could only be the models' extrapolation. ``grid="paper"``: alpha at ``alpha_deg`` and beta at
+    ``beta_deg`` (the paper's Table 4: 0/5/10 and 0/-5/-10 deg), whether flown or not, for a
+    comparison with the paper or across flights at the same conditions.
+    """
+
+    grid: Literal["flown", "paper"] = "flown"
+    alpha_deg: tuple[float, ...] = (0.0, 5.0, 10.0)
+    beta_deg: tuple[float, ...] = (0.0, -5.0, -10.0)
+    quantiles: tuple[float, ...] = (0.1, 0.5, 0.9)
+    resolution_deg: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not self.quantiles or not all(0.0 <= q <= 1.0 for q in self.quantiles):
+            raise ValueError(f"SetPointConfig: quantiles must be one or more numbers in [0, 1], got {self.quantiles!r}")
+        if not (math.isfinite(self.resolution_deg) and self.resolution_deg > 0):
+            raise ValueError(f"SetPointConfig: resolution_deg must be a positive number of degrees, "
+                             f"got {self.resolution_deg!r}")
+        for key in ("alpha_deg", "beta_deg"):
+            if not all(math.isfinite(v) and abs(v) < 90.0 for v in getattr(self, key)):
+                raise ValueError(f"SetPointConfig: {key} must be angles in deg within +-90, got {getattr(self, key)!r}")
+
+    def angles(self, flight: pd.DataFrame) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """``(alpha_deg, beta_deg)`` of the set points of ``flight`` (the rows the models were
+        trained on; ``alpha``/``beta`` columns in rad) under this grid."""
+        if self.grid == "paper":
+            return self.alpha_deg, self.beta_deg
+        return tuple(self._flown(flight, name) for name in ("alpha", "beta"))
+
+    def _flown(self, flight: pd.DataFrame, name: str) -> tuple[float, ...]:
+        if name not in flight.columns:
+            raise ValueError(f"SetPointConfig: the flight table has no {name!r} column for the flown set points")
+        values = flight[name].to_numpy(dtype=float)
+        if len(values) == 0 or not np.isfinite(values).all():
+            raise ValueError(f"SetPointConfig: the flown set points need finite {name!r} rows, "
+                             f"got {len(values)} rows, {int((~np.isfinite(values)).sum())} not finite")
+        flown = np.quantile(values / RAD_PER_DEG, self.quantiles)
+        rounded = np.round(flown / self.resolution_deg) * self.resolution_deg
+        return tuple(dict.fromkeys(round(float(v), 6) + 0.0 for v in rounded))
+
+
 def set_point_conditions(
     flight: pd.DataFrame,
     *,
@@ -420,12 +469,13 @@ def set_point_conditions(
 ) -> pd.DataFrame:
     """Set-point conditions in the form of Table 4, from the flight's processed table.
 
-    Rows: one per ``alpha_deg`` value (``sweep == "alpha"``, beta = 0) and one per ``beta_deg``
-    value (``sweep == "beta"``, alpha at its flight mean). In every row the dynamic inputs
-    (:data:`DYNAMIC_INPUTS`) and ``phi`` are zero, as in the paper, where zero lies inside their
-    range over the flight; where it does not (an approach never has ``hdot = 0``, a harmonic fit
-    rarely gives ``k1 = 0``) they take the flown value nearest to zero, so that a set point does not
-    extrapolate the model in an input it is not about. Controls (:data:`CONTROL_INPUTS`),
+    Rows: one per ``alpha_deg`` value (``sweep == "alpha"``) and one per ``beta_deg`` value
+    (``sweep == "beta"``, alpha at its flight mean); :meth:`SetPointConfig.angles` gives the
+    angles of a grid. In every row the dynamic inputs (:data:`DYNAMIC_INPUTS`) and ``phi``, and
+    ``beta`` on the alpha sweep, are zero, as in the paper, where zero lies inside their range over
+    the flight; where it does not (an approach never has ``hdot = 0``, a harmonic fit rarely gives
+    ``k1 = 0``, a crabbed flight may never fly zero sideslip) they take the flown value nearest to
+    zero, so that a set point does not extrapolate the model in an input it is not about. Controls (:data:`CONTROL_INPUTS`),
     ``mach``, ``V``, ``h``, ``h_b`` are at their flight means (over the ``airborne`` rows where
     the table has that column). ``envelope`` (name -> (min, max), optional: the models' common
     training envelope) narrows the range in which the value nearest to zero is taken, so that it
@@ -446,7 +496,7 @@ def set_point_conditions(
         if rows.empty:
             raise ValueError("set_point_conditions: the flight table has no airborne rows")
     base: dict[str, float] = {}
-    for name in DYNAMIC_INPUTS + ("phi",):
+    for name in DYNAMIC_INPUTS + ("phi", "beta"):
         if name in flight.columns:
             # zero, or the flown value nearest to it (inside the models' envelope where given)
             low, high = float(rows[name].min()), float(rows[name].max())
@@ -464,7 +514,7 @@ def set_point_conditions(
     records = []
     for value in alpha_deg:
         records.append({"condition": f"alpha={value:g} deg", "sweep": "alpha", **base,
-                        "alpha": value * RAD_PER_DEG, "beta": base.get("beta", 0.0)})
+                        "alpha": value * RAD_PER_DEG, "beta": base["beta"]})
     for value in beta_deg:
         records.append({"condition": f"beta={value:g} deg", "sweep": "beta", **base,
                         "alpha": base.get("alpha", mean_alpha), "beta": value * RAD_PER_DEG})

@@ -921,6 +921,22 @@ def _link(name: str, run_dir: Path) -> str:
     return f"[{name}]({name})" if (run_dir / name).is_file() else name
 
 
+def _set_point_text(table4: pd.DataFrame, facts: Mapping[str, str]) -> str:
+    """Where the set points of ``table4`` lie: the angles of its conditions and, from ``facts``
+    (``set_point_grid``, ``set_point_quantiles``), how they were chosen."""
+    conditions = list(dict.fromkeys(table4["condition"].astype(str)))
+    angles = {sweep: "/".join(c[len(sweep) + 1:-len(" deg")] for c in conditions
+                              if c.startswith(f"{sweep}=") and c.endswith(" deg"))
+              for sweep in ("alpha", "beta")}
+    text = (f"alpha at {angles['alpha'] or 'none'} deg for the longitudinal derivatives, beta at "
+            f"{angles['beta'] or 'none'} deg for the lateral ones")
+    if facts.get("set_point_grid") == "flown":
+        return text + f" (the {facts.get('set_point_quantiles', '')} quantiles of the airborne rows: the flown conditions)"
+    if facts.get("set_point_grid") == "paper":
+        return text + " (the paper's fixed angles, flown or not)"
+    return text
+
+
 def rebuild_report(run_dir: str | Path, *, title: str | None = None, r2_target: float = 0.95) -> Path:
     """Render ``report.md`` and ``report.html`` from the CSVs and PNGs in ``run_dir``; returns the .md path.
 
@@ -1034,9 +1050,9 @@ def rebuild_report(run_dir: str | Path, *, title: str | None = None, r2_target: 
         blocks.append(_Block("paragraph", "No derivative table (table4_derivatives.csv) in this run."))
     else:
         blocks.append(_Block("paragraph", (
-            "Central differences (delta = 1 deg) about set points in the form of the paper's Table 4: alpha at "
-            "0/5/10 deg for the longitudinal derivatives, beta at 0/-5/-10 deg for the lateral ones, controls at "
-            "their flight averages, dynamic inputs zero. Bands: 5-95 % over the ensemble, built around the primary "
+            "Central differences (delta = 1 deg) about set points in the form of the paper's Table 4: "
+            + _set_point_text(table4, facts) + ", controls at their flight averages, dynamic inputs zero "
+            "(or their flown value nearest zero). Bands: 5-95 % over the ensemble, built around the primary "
             "model (n/a: no ensemble)" + ("; truth: the simulator's own derivative at the same condition"
                                           if table4["truth"].notna().any() else "")
             + "; identified: yes, or why not; flag: a sign no stable, controllable transport has"
@@ -1226,7 +1242,9 @@ def render_analysis(
     return write_report(
         run_dir,
         flight=flight_summary(processed, meta),
-        facts={**flight_facts(processed, meta), "path_model": config.path_model, **(facts or {})},
+        facts={**flight_facts(processed, meta), "path_model": config.path_model,
+               "set_point_grid": config.set_points.grid,
+               "set_point_quantiles": "/".join(f"{q:g}" for q in config.set_points.quantiles), **(facts or {})},
         table2=table2,
         table3=table3,
         table4=result.table4,

@@ -19,6 +19,7 @@ import pandas as pd
 
 from neurofuzzy._tables import first_ground_time
 from neurofuzzy.analysis.derivatives import (
+    SetPointConfig,
     common_envelope,
     derivatives_along_path,
     identifiability,
@@ -49,8 +50,9 @@ class AnalysisConfig:
 
     ``path_model``: the model label whose derivatives are drawn along the path (Figs. 6-7) and
     analysed for ground effect and hysteresis (the paper uses the FLM); the derivatives along the
-    path are drawn for every model kind. ``set_point_overrides``: inputs fixed at the Table-4 set
-    points besides the defaults (e.g. ``{"da": 0.0, "dr": 0.0}``). ``title``: the report's title;
+    path are drawn for every model kind. ``set_points``: the angles of the Table-4 set points (the
+    flown conditions, or the paper's); ``set_point_overrides``: inputs fixed at the set points
+    besides the defaults (e.g. ``{"da": 0.0, "dr": 0.0}``). ``title``: the report's title;
     empty: from the flight (aircraft, landing or climb, windshear found or not).
     """
 
@@ -59,6 +61,7 @@ class AnalysisConfig:
     lateral_path: tuple[str, ...] = ("CYb", "Cnb", "Cnr", "Cndr", "Clb", "Clp")
     oscillatory_path: tuple[str, ...] = ("CNa_osc", "Cma_osc", "Cmq_osc", "Cnr_osc")
     path_model: str = "FLM"
+    set_points: SetPointConfig = field(default_factory=SetPointConfig)
     set_point_overrides: Mapping[str, float] = field(default_factory=dict)
     ground_effect: GroundEffectConfig = field(default_factory=GroundEffectConfig)
     hysteresis: HysteresisConfig = field(default_factory=HysteresisConfig)
@@ -163,7 +166,9 @@ def analyse_models(
 
     # an input held at its flown value nearest zero (k1, hdot) is taken inside every model's
     # envelope: the models were fitted on the training split of these rows
-    set_points = set_point_conditions(airborne, overrides=config.set_point_overrides,
+    alpha_deg, beta_deg = config.set_points.angles(airborne)
+    set_points = set_point_conditions(airborne, alpha_deg=alpha_deg, beta_deg=beta_deg,
+                                      overrides=config.set_point_overrides,
                                       envelope=common_envelope(m for kind in models.values() for m in kind.values()))
     if true_derivatives is not None:
         truth = set_point_truth(set_points, true_derivatives(set_points.drop(columns=["condition", "sweep"])))

@@ -46,7 +46,7 @@ from tqdm.auto import tqdm
 
 from neurofuzzy._threads import torch_threads
 from neurofuzzy.analysis import figures as analysis_figures
-from neurofuzzy.analysis.derivatives import identifiability_verdict, set_point_conditions, set_point_truth
+from neurofuzzy.analysis.derivatives import identifiability_verdict
 from neurofuzzy.analysis.ensemble import ModelEnsemble, bootstrap_flm, ffnn_ensemble
 from neurofuzzy.analysis.phenomena import reconstructed_angles
 from neurofuzzy.analysis.reconstruction_sensitivity import TrainingRows, reconstruction_sensitivity, variant_setup
@@ -400,16 +400,10 @@ def windshear_stage(state: pd.DataFrame, config: WindshearConfig | None = None,
 def analysis_stage(processed: pd.DataFrame, models: ModelsStage, aircraft: Aircraft,
                    config=None, truth: Truth | None = None, *, rows: str = "model_row") -> ModelAnalysis:
     """The section-VI analyses (:func:`~neurofuzzy.analysis.section6.analyse_models`) of the
-    ensembles, with the true set-point derivatives where the truth provides them; ``rows`` the
-    models' training rows (``models.rows`` of the config)."""
-    truth_points = None
-    if truth is not None and truth.set_point_derivatives is not None:
-        overrides = {} if config is None else config.set_point_overrides
-        set_points = set_point_conditions(processed, overrides=overrides)
-        truth_points = set_point_truth(set_points, truth.set_point_derivatives(
-            set_points.drop(columns=["condition", "sweep"])))
-    return analyse_models(processed, models.ensembles, aircraft=aircraft, truth=truth_points, config=config,
-                          rows=rows)
+    ensembles, with the true derivatives at the same set points where the truth provides them;
+    ``rows`` the models' training rows (``models.rows`` of the config)."""
+    return analyse_models(processed, models.ensembles, aircraft=aircraft, config=config, rows=rows,
+                          true_derivatives=None if truth is None else truth.set_point_derivatives)
 
 
 def sensitivity_stage(read: RecordStage, compat: CompatStage, coefficients: CoefficientsStage, models: ModelsStage,
