@@ -192,6 +192,12 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     assert set(sensitivity["model"]) == {"FLM", "FFNN"} and sensitivity["no_moment_relation"].notna().all()
     table4 = pd.read_csv(out / "table4_derivatives.csv")
     assert len(sensitivity) == len(table4)
+    # Table 4 at the flown conditions: alpha at the 10/50/90 % quantiles of the model rows, 0.1 deg
+    processed = pd.read_csv(out / "process" / "processed.csv")
+    flown = np.degrees(processed.loc[processed["model_row"].astype(bool), "alpha"])
+    expected = {f"alpha={a:g} deg" for a in np.round(np.quantile(flown, (0.1, 0.5, 0.9)), 1) + 0.0}
+    assert set(table4.loc[table4["derivative"] == "CNa", "condition"]) == expected
+    assert "quantiles of the airborne rows: the flown conditions" in (out / "report.md").read_text()
     # an FLM refitted on its own rows is the FLM: the change is the reconstruction's alone
     keys = ["derivative", "condition", "model"]
     flm = sensitivity[sensitivity["model"] == "FLM"].merge(table4, on=keys)

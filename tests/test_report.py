@@ -82,6 +82,8 @@ def test_write_report_tables_figures_and_rebuild(tmp_path):
             "| FFNN -30 % off the truth |") in text
     assert "**Cma** [1/rad]: FLM -1.1 [-1.2, -1] at alpha=0 deg (truth -1)" in text  # identified, in the findings
     assert "1 of 2 set-point estimates" in text and "1 models disagree" in text
+    # no facts say how the set points were chosen: the table's own angles, nothing more
+    assert "paper's Table 4: alpha at 0 deg for the longitudinal derivatives, controls at" in text
     html = (tmp_path / "report.html").read_text()
     assert '<img src="data:image/png;base64,' in html and '<img src="fig01' not in html  # self-contained
     assert "<th>R^2 held-out blocks</th>" in html and "r2_val" not in html
@@ -293,3 +295,17 @@ def test_the_hysteresis_table_says_which_loops_the_record_cannot_hold():
     assert "The damping and direction of the Cy loops are not findings" in note
     shown, note = _hysteresis_display(_loop_provenance(loops, {}))
     assert set(shown["damping held by the record"]) == {"yes"} and "not findings" not in note
+
+
+@pytest.mark.parametrize("grid, says", [
+    ("flown", "alpha at 2.4/5.6 deg for the longitudinal derivatives, beta at -1 deg for the lateral derivatives "
+              "(the 0.1/0.9 quantiles of the airborne rows: the flown conditions)"),
+    ("paper", "alpha at 2.4/5.6 deg for the longitudinal derivatives, beta at -1 deg for the lateral derivatives "
+              "(the paper's fixed angles, flown or not)"),
+])
+def test_the_report_says_where_the_set_points_lie(tmp_path, grid, says):
+    t4 = pd.DataFrame({"derivative": ["CNa", "CNa", "CYb"], "condition": ["alpha=2.4 deg", "alpha=5.6 deg", "beta=-1 deg"],
+                       "model": ["FLM"] * 3, "estimate": [4.5, 4.4, -1.0], "lower": np.nan, "upper": np.nan,
+                       "truth": np.nan})
+    path = write_report(tmp_path, table4=t4, facts={"set_point_grid": grid, "set_point_quantiles": "0.1/0.9"})
+    assert says in path.read_text()

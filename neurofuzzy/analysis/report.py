@@ -928,8 +928,8 @@ def _set_point_text(table4: pd.DataFrame, facts: Mapping[str, str]) -> str:
     angles = {sweep: "/".join(c[len(sweep) + 1:-len(" deg")] for c in conditions
                               if c.startswith(f"{sweep}=") and c.endswith(" deg"))
               for sweep in ("alpha", "beta")}
-    text = (f"alpha at {angles['alpha'] or 'none'} deg for the longitudinal derivatives, beta at "
-            f"{angles['beta'] or 'none'} deg for the lateral ones")
+    text = ", ".join(f"{sweep} at {angles[sweep]} deg for the {kind} derivatives"
+                     for sweep, kind in (("alpha", "longitudinal"), ("beta", "lateral")) if angles[sweep])
     if facts.get("set_point_grid") == "flown":
         return text + f" (the {facts.get('set_point_quantiles', '')} quantiles of the airborne rows: the flown conditions)"
     if facts.get("set_point_grid") == "paper":
