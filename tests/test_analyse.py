@@ -198,6 +198,14 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     expected = {f"alpha={a:g} deg" for a in np.round(np.quantile(flown, (0.1, 0.5, 0.9)), 1) + 0.0}
     assert set(table4.loc[table4["derivative"] == "CNa", "condition"]) == expected
     assert "quantiles of the airborne rows: the flown conditions" in (out / "report.md").read_text()
+    # the verdicts' CSV carries the numbers behind them: a "local fit disagrees" is a difference over the limit
+    verdicts = pd.read_csv(out / "report_table_identifiability.csv")
+    assert {"variance_inflation", "local_slope", "local_slope_difference", "reconstruction_change"} <= set(verdicts)
+    limits = PipelineConfig().analysis.identifiability
+    local = verdicts[verdicts["reason"] == "local fit disagrees"]
+    assert (local["local_slope_difference"] > limits.max_local_slope_difference).all()
+    sensitive = verdicts[verdicts["reason"] == "reconstruction-sensitive"]
+    assert (sensitive["reconstruction_change"] > limits.max_reconstruction_change).all()
     # an FLM refitted on its own rows is the FLM: the change is the reconstruction's alone
     keys = ["derivative", "condition", "model"]
     flm = sensitivity[sensitivity["model"] == "FLM"].merge(table4, on=keys)

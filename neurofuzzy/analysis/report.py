@@ -43,10 +43,10 @@ from neurofuzzy.analysis.derivatives import TABLE4_COLUMNS, evaluate
 from neurofuzzy.analysis.figures import derivative_label
 from neurofuzzy.analysis.section6 import (
     EXTRAPOLATION_COLUMNS,
-    IDENTIFIABILITY_COLUMNS,
     AnalysisConfig,
     ModelAnalysis,
     analyse_models,
+    identifiability_columns,
 )
 from neurofuzzy.flight.frames import runway_components, wind_from_direction
 from neurofuzzy.flight.units import DEG_PER_RAD, FOOT, KNOT
@@ -1249,7 +1249,7 @@ def render_analysis(
         table3=table3,
         table4=result.table4,
         figures=ordered,
-        extra_tables={"identifiability": result.identifiability[list(IDENTIFIABILITY_COLUMNS)],
+        extra_tables={"identifiability": result.identifiability[identifiability_columns(result.identifiability)],
                       "hysteresis": _loop_provenance(result.loop_table, reconstructed or {}),
                       "extrapolation": result.extrapolation[list(EXTRAPOLATION_COLUMNS)],
                       **({"not_applicable": pd.DataFrame(list(result.not_applicable.items()),

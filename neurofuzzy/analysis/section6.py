@@ -35,11 +35,22 @@ from neurofuzzy.analysis.oscillation import oscillatory_derivatives
 from neurofuzzy.config import from_mapping
 from neurofuzzy.errors import EnvelopeWarning
 
-__all__ = ["AnalysisConfig", "ModelAnalysis", "analyse_models", "IDENTIFIABILITY_COLUMNS", "EXTRAPOLATION_COLUMNS"]
+__all__ = ["AnalysisConfig", "ModelAnalysis", "analyse_models", "identifiability_columns", "IDENTIFIABILITY_COLUMNS",
+           "IDENTIFIABILITY_CHECK_COLUMNS", "EXTRAPOLATION_COLUMNS"]
 
-#: Columns of the identifiability table the report shows, in order.
+#: Columns of the identifiability table the report writes, in order; the checks' own numbers
+#: (:data:`IDENTIFIABILITY_CHECK_COLUMNS`) go before the verdict where the table has them.
 IDENTIFIABILITY_COLUMNS = ("derivative", "condition", "model", "excitation", "relative_width", "outside",
                            "support", "disagreement", "identifiable", "reason")
+#: The numbers behind "inputs confounded", "local fit disagrees" and "reconstruction-sensitive".
+IDENTIFIABILITY_CHECK_COLUMNS = ("variance_inflation", "local_slope", "local_slope_difference",
+                                 "reconstruction_change", "reconstruction_variant")
+
+
+def identifiability_columns(table: pd.DataFrame) -> list[str]:
+    """The columns of ``table`` (an identifiability table) the report writes, in order."""
+    checks = [c for c in IDENTIFIABILITY_CHECK_COLUMNS if c in table.columns]
+    return [*IDENTIFIABILITY_COLUMNS[:-2], *checks, *IDENTIFIABILITY_COLUMNS[-2:]]
 #: Columns of :attr:`ModelAnalysis.extrapolation`: where an analysis drove a model outside its envelope.
 EXTRAPOLATION_COLUMNS = ("model", "analysis", "message")
 
