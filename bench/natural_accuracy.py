@@ -297,6 +297,7 @@ def input_error_refits(result, truth: pd.DataFrame, aircraft, seed: int) -> pd.D
 
     from neurofuzzy.analysis.derivatives import reference_lengths, set_point_table
     from neurofuzzy.least_squares import fit_least_squares
+    from neurofuzzy.pipeline.stages import consequent_ridge
     from neurofuzzy.trainer.runner import build_dataset
 
     state, processed = result.compat.state, result.coefficients.processed
@@ -318,7 +319,8 @@ def input_error_refits(result, truth: pd.DataFrame, aircraft, seed: int) -> pd.D
                 x_true[:, j], sigma[:, j] = at(t, truth, name), at(t, state, f"{name}_std")
         fits[coefficient] = {"x": x, "y": y, "x_true": x_true, "y_true": at(t, truth, coefficient), "sigma": sigma,
                              "oracle": torch.sqrt(torch.mean((x - x_true) ** 2, dim=0)).expand_as(x),  # (N, k)
-                             "central": ensemble.central, "ridge": run_config.fit.ridge}
+                             "central": ensemble.central,
+                             "ridge": consequent_ridge(result.models.runs["FLM"][coefficient])}
 
     def refitted(x_key="x", y_key="y", noise=None, lam=0.0, generator=None) -> np.ndarray:
         """The FLM rows' estimates (B,) of every FLM refitted on these rows."""

@@ -331,3 +331,27 @@ def test_the_prediction_figure_of_a_cross_validated_fit_is_labelled_in_sample():
     assert rows == "in-sample" and x.shape == (50, 1) and y.shape == (50,)
     rows, (x, _) = _figure_rows(dataset, None, all_rows=False)
     assert rows == "val" and x.shape == (dataset.n_val, 1) and 0 < dataset.n_val < 50
+
+
+def test_refits_of_a_searched_flm_use_the_ridge_its_consequents_were_solved_with(tmp_path, table):
+    """The search solved the consequents with structure.ridge (here 1.0), not fit.ridge (1e-8): a
+    refit on the model's own rows with that ridge is the model, with fit.ridge it is another."""
+    import copy
+
+    from neurofuzzy.least_squares import fit_least_squares
+    from neurofuzzy.pipeline.stages import consequent_ridge
+    from neurofuzzy.trainer.runner import build_dataset
+
+    result = run({"name": "ridge", "data": {"train": table, "inputs": ["a", "b"], "target": "y"},
+                  "structure": {"score": "val", "ridge": 1.0}, "fit": {"method": "lstsq", "ridge": 1e-8},
+                  "output": {"runs_dir": str(tmp_path), "figure": False}})
+    assert consequent_ridge(result) == 1.0
+    x, y = build_dataset(result.config, table).train_tensors()
+    x = x.to(torch.float64)
+    with torch.no_grad():
+        fitted = result.model(x)
+    for ridge, same in ((consequent_ridge(result), True), (result.config.fit.ridge, False)):
+        refit = copy.deepcopy(result.model)
+        fit_least_squares(refit, x, y.to(torch.float64), ridge=ridge)
+        with torch.no_grad():
+            assert torch.allclose(refit(x), fitted, rtol=1e-6, atol=1e-8) is same, ridge

@@ -84,6 +84,7 @@ __all__ = [
     "compat_stage",
     "coefficients_stage",
     "models_stage",
+    "consequent_ridge",
     "windshear_stage",
     "analysis_stage",
     "sensitivity_stage",
@@ -328,6 +329,14 @@ def _run_config(template: ModelRunTemplate, kind: str, coefficient: str, inputs:
     }
 
 
+def consequent_ridge(result: RunResult) -> float:
+    """The ridge of the least-squares solve that gave a trained FLM its consequents: the
+    structure search's (resolved where ``structure.ridge`` was left to the search) after a
+    search, else ``fit.ridge``. Refits of the model (bootstrap members, the reconstruction
+    variants) use the same, so that a refit on the model's own rows is the model."""
+    return result.config.fit.ridge if result.structure is None else float(result.structure.ridge)
+
+
 def _ensemble(result: RunResult, train: str | pd.DataFrame, config: EnsemblesConfig) -> ModelEnsemble:
     """Bootstrap refits (FLM) or fresh seeds (FFNN) of one trained model, on its own training rows."""
     loaded = load_model(result.run_dir / "model.pt")
@@ -335,7 +344,7 @@ def _ensemble(result: RunResult, train: str | pd.DataFrame, config: EnsemblesCon
     dataset = build_dataset(cfg, train)
     x, y = dataset.train_tensors()
     if cfg.model.kind == "flm":
-        return bootstrap_flm(loaded, x, y, n_members=config.flm_members, ridge=cfg.fit.ridge)
+        return bootstrap_flm(loaded, x, y, n_members=config.flm_members, ridge=consequent_ridge(result))
     x_val, y_val = dataset.val_tensors()
     return ffnn_ensemble(loaded, x, y, n_members=config.ffnn_members, method=cfg.fit_method,
                          iterations=cfg.fit.iterations, lr=cfg.fit.lr, weight_decay=cfg.fit.weight_decay,
@@ -439,7 +448,7 @@ def sensitivity_stage(read: RecordStage, compat: CompatStage, coefficients: Coef
         for coefficient, run in by_coefficient.items():
             dataset = build_dataset(run.config, coefficients.processed)
             training.setdefault(label, {})[coefficient] = TrainingRows(
-                dataset.time[dataset.train_index].numpy(), run.config.data.target, run.config.fit.ridge)
+                dataset.time[dataset.train_index].numpy(), run.config.data.target, consequent_ridge(run))
     table = reconstruction_sensitivity(models.ensembles, training, coefficients.processed, processed,
                                        analysis.set_points, config.analysis.set_point_derivatives,
                                        aircraft=read.aircraft)
