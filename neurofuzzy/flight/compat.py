@@ -19,7 +19,15 @@ measurement of the lateral specific force (airborne samples), with CY0, CYb, CYd
 Gaussian priors come from the aircraft config (on where the config has them). beta is then scaled
 by the prior CYb: a CYb estimated downstream reflects that prior, whereas Cnb, Cnr, Cndr come from
 the yawing moment, which the relation does not involve (they inherit the beta estimate, not the
-CYb value).
+CYb value). The kinematics fix beta only up to a constant offset (it trades with a steady
+crosswind), and CY0 takes that offset too (CY0 + CYb beta unchanged): the relation fixes it only
+as well as CY0 is known. With the configs' CY0 prior (1-sigma 0.02, 1 deg of beta) the gusts near
+the ground that the wind's random walk cannot follow pulled CY0, and the 787-8 crosswind flights
+of bench/natural_accuracy.py's tuning seeds carried a 0.6-0.9 deg sideslip offset (W_y 1.8-2.8 kt
+off) over the whole approach (forward filter: CY0 0 -> 0.017 within the last 5 s; 0.01 kt W_y
+offset on the same flight without turbulence). A transport with symmetric thrust has little side
+force at zero sideslip and rudder, and a constant lateral specific force is the accelerometer bias
+b_ay, which the kinematics estimate: ``side_force_offset_std`` (0.01) is CY0's prior 1-sigma.
 
 Alpha-vane bias against vertical wind: both shift the measured angle of attack by about the same
 amount (delta alpha ~ delta W_D / V) and separate only through changes of airspeed and pitch
@@ -161,6 +169,14 @@ class CompatOptions:
             0.96 R^2 against the truth on the crosswind scenario; 4 Hz costs less).
         smoother: run the RTS smoother (default); ``False`` returns the forward filter's estimate.
         side_force: use the side-force relation on a_y; ``None``: when the aircraft has priors.
+        side_force_offset_std: 1-sigma of CY0's prior (the side force at zero sideslip and rudder),
+            in place of the aircraft config's; ``None``: the config's (module docstring,
+            "Observability"). Chosen on the tuning seeds of bench/natural_accuracy.py: with the
+            configs' 0.02 / 0.01 / 0.005 / held, W_y 0.73 / 0.69 / 0.69 / 0.69 kt RMS median,
+            2.58 / 1.08 / 0.91 / 0.91 at the 90th percentile, beta 0.28 / 0.27 / 0.26 / 0.25 and
+            0.86 / 0.37 / 0.31 / 0.31 deg, the vane bias and W_z unchanged; on the shared A330
+            climb (generic side-force prior) the wind against the recorder's (which assumes zero
+            sideslip) 2.47 / 2.84 / 3.29 / 3.92 kt RMS: 0.01, not tighter.
         normal_force: use the normal-force relation a_N = qbar S / m (CN0 + CNa alpha) on the
             8-Hz a_N (airborne), CN0 a random walk (``q_normal_force``) that absorbs controls,
             flaps, pitch rate and ground effect, CNa with the Gaussian prior
@@ -227,7 +243,8 @@ class CompatOptions:
             moderate turbulence, about 1 a smooth wind), ``q_accel_bias`` [m/s^2/sqrt(s)],
             ``q_angle_bias`` [rad/sqrt(s)], ``q_side_force`` [1/sqrt(s)]. How each default was
             chosen, with the sweeps: bench/README.md.
-        std0_*: initial 1-sigma of the state groups (CY priors come from the aircraft).
+        std0_*: initial 1-sigma of the state groups (CY priors come from the aircraft, CY0's std
+            from ``side_force_offset_std``).
         history_mb: memory for the stored forward pass [MiB] (46 kB per filter step with the 44
             states, 16 steps per second of record: 512 MiB hold about 12 minutes); the smoother
             recomputes the segments beyond it from checkpoints, with the same result and a
@@ -239,6 +256,7 @@ class CompatOptions:
     output_rate: float = 8.0
     smoother: bool = True
     side_force: bool | None = None
+    side_force_offset_std: float | None = 0.01
     normal_force: bool | None = None
     normal_force_prior: tuple[float, float] | None = None
     moment_relation: tuple[str, ...] | None = None
@@ -722,8 +740,12 @@ def _initial_state(chans: dict, names: tuple[str, ...], opts: CompatOptions, air
         std[km.CN0], std[km.CNA] = _HELD_STD, _HELD_STD
     for i, key in zip((km.CY0, km.CYB, km.CYDR), km.SIDE_FORCE_STATES):
         if i < len(names):
-            prior = aircraft.side_force.get(key)
-            x[i], std[i] = (prior.mean, prior.std) if "a_y" in chans else (0.0, _HELD_STD)
+            if "a_y" not in chans:
+                x[i], std[i] = 0.0, _HELD_STD
+                continue
+            prior = aircraft.side_force[key]
+            offset = i == km.CY0 and opts.side_force_offset_std is not None
+            x[i], std[i] = prior.mean, opts.side_force_offset_std if offset else prior.std
     return x, np.diag(std**2)
 
 
