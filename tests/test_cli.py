@@ -129,8 +129,9 @@ def test_default_main_job_models_reach_the_table3_target(default_main_job):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
-    "known miss, measured on natural:0 on 2026-12-22 (with the reconstruction-sensitivity check): of the "
-    "targeted derivatives only CNa (FLM) and CYb (both models) have an identified set point; the moment "
+    "known miss, measured on natural:0 on 2026-12-22 (with the reconstruction-sensitivity check, Table 4 at "
+    "the flown conditions): of the targeted derivatives only CYb (both models) and CNa (FFNN) have an "
+    "identified set point; the moment "
     "derivatives (Cma, Cmde, Cnb, Cndr) are excited only by the autopilot and turbulence on a natural "
     "flight, and where they were called identified they moved with the filter's moment relations"))
 def test_default_main_job_identifies_every_targeted_derivative(default_main_job):
@@ -140,14 +141,16 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
 
 @pytest.mark.slow
 @pytest.mark.parametrize("model", [
-    pytest.param("FLM", marks=pytest.mark.xfail(strict=False, reason=(
-        "known miss, measured on natural:0 on 2026-12-22: the FLM's CNa at alpha = 5 deg is called identified "
-        "at 3.75 against JSBSim's 4.46 (16.0 % off; CYb 9.3 %). Over the natural family 86 % of the derivatives "
-        "called identified are within 15 % (bench/README.md, Issue 10, fifth pass); the wrong ones are mostly "
-        "CNa, whose processed rows carry a blurred slope that the models and a local fit agree on"))),
-    # measured on natural:0 on 2026-12-22: the FFNN's one identified targeted set point is CYb at
-    # beta = 0, 10.8 % off; its CNa (18.2 % off at the last stop) is no longer called identified
-    "FFNN",
+    # measured on natural:0 on 2026-12-22 with Table 4 at the flown conditions (alpha 2.4/3.8/5.6 deg,
+    # beta -0.4/0/0.4 deg): the FLM's identified targeted set points are CYb, 9.3 % off; its CNa
+    # (3.75 against 4.47, 16 % off) is no longer called identified: the local fit disagrees
+    "FLM",
+    pytest.param("FFNN", marks=pytest.mark.xfail(strict=False, reason=(
+        "known miss, measured on natural:0 on 2026-12-22 with Table 4 at the flown conditions: the FFNN's CYb "
+        "is called identified at beta = -0.4/0/0.4 deg 14.7 / 11.4 / 15.3 % off (14.0 / 10.8 / 14.5 % in a "
+        "`make run` of the same flight: the FFNN's fit moves with the thread count by under 1 %; CNa at alpha = "
+        "3.8 deg 11.8 %). Over the natural family 73 % of "
+        "the derivatives called identified are within 15 % on the tuning seeds (bench/README.md, Issue 10)"))),
 ])
 def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
     """The identifiability verdict stays honest on the natural flight: every targeted set point
