@@ -54,6 +54,7 @@ def _truth_data_flm(run_dir: Path) -> pd.DataFrame:
 
     from neurofuzzy.analysis.derivatives import set_point_conditions, set_point_table
     from neurofuzzy.flight import load_aircraft
+    from neurofuzzy.pipeline import PipelineConfig
     from neurofuzzy.pipeline.config import EnsemblesConfig, ModelsConfig
     from neurofuzzy.pipeline.stages import models_stage
 
@@ -71,8 +72,11 @@ def _truth_data_flm(run_dir: Path) -> pd.DataFrame:
     config = replace(ModelsConfig(), kinds=("flm",), rows="airborne")
     with tempfile.TemporaryDirectory() as tmp:
         stage = models_stage(exact, config, EnsemblesConfig(flm_members=2), runs_dir=tmp)
-    return set_point_table({"FLM(truth data)": stage.ensembles["FLM"]}, set_point_conditions(processed), NAMES,
-                           aircraft=load_aircraft())
+    # the run's own set points: its grid on the rows its models were trained on
+    pipeline = PipelineConfig()
+    alpha_deg, beta_deg = pipeline.analysis.set_points.angles(processed[processed[pipeline.models.rows].astype(bool)])
+    conditions = set_point_conditions(processed, alpha_deg=alpha_deg, beta_deg=beta_deg)
+    return set_point_table({"FLM(truth data)": stage.ensembles["FLM"]}, conditions, NAMES, aircraft=load_aircraft())
 
 
 def derivative_table(run_dir: Path) -> pd.DataFrame:
