@@ -147,9 +147,9 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
     "FLM",
     pytest.param("FFNN", marks=pytest.mark.xfail(strict=False, reason=(
         "known miss, measured on natural:0 on 2026-12-22 with Table 4 at the flown conditions: the FFNN's CYb "
-        "is called identified at beta = -0.4/0/0.4 deg 14.7 / 11.4 / 15.3 % off (14.0 / 10.8 / 14.5 % in a "
-        "`make run` of the same flight: the FFNN's fit moves with the thread count by under 1 %; CNa at alpha = "
-        "3.8 deg 11.8 %). Over the natural family 73 % of "
+        "is called identified at beta = -0.4/0/0.4 deg 14.7 / 11.4 / 15.3 % off (14.0 / 10.8 / 14.5 % before "
+        "CY0's prior 1-sigma went from 0.02 to 0.01, which moves this flight's beta by at most 0.03 deg: the "
+        "FFNN's CYb is that sensitive; CNa at alpha = 3.8 deg 11.8 %). Over the natural family 73 % of "
         "the derivatives called identified are within 15 % on the tuning seeds (bench/README.md, Issue 10)"))),
 ])
 def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
