@@ -7,7 +7,9 @@ Asserted on every flight, the targets of issue 10 that the bench's distributions
 bias within 0.15 deg (GPS track against heading + drift) and p, q, r within 0.3 deg/s RMS. The
 vane bias and W_z, whose targets the family does not meet, are asserted at about the bench's worst
 flight (0.8 deg and 2.5 kt), so that a regression shows. beta (0.5 deg at the 90th percentile) is
-not met: the bench's 90th percentile is 0.71 deg, and seeds 3000 and 3001 give 1.07 and 1.25 deg.
+met by the bench's distribution since CY0's prior was narrowed (0.26 / 0.45 deg on the bench seeds,
+2026-12-22), not on every flight: seeds 3000 and 3001 give 0.25 and 0.85 deg (1.07 and 1.25 before),
+so it is not asserted per flight.
 """
 
 from __future__ import annotations
