@@ -14,19 +14,13 @@ so it is not asserted per flight.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import warnings
 
 import numpy as np
 import pytest
 
-from neurofuzzy.errors import NeurofuzzyWarning
-from neurofuzzy.flight.compat import reconstruct
-from neurofuzzy.flight.fdr import read_fdr
-from neurofuzzy.simulation.family import natural_flight
 from neurofuzzy.simulation.recorder import RecorderConfig
-from neurofuzzy.simulation.simulate import simulate
+from _family import reconstructed_member
 
 SEEDS = (3000, 3001, 3002, 3003)
 G = 9.80665
@@ -40,13 +34,8 @@ def _rms(state, truth, column) -> float:
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", SEEDS)
 def test_natural_flight_meets_the_bias_and_rate_targets(seed):
-    flight = natural_flight(seed)
-    scenario = dataclasses.replace(flight.scenario,
-                                   derivatives=dataclasses.replace(flight.scenario.derivatives, enabled=False))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NeurofuzzyWarning)
-        fdr, truth = simulate(scenario)
-        state = reconstruct(read_fdr(fdr), scenario.aircraft_path)
+    flight, truth, state = reconstructed_member(seed)
+    scenario = flight.scenario
     airborne = state[(state["t"] > state["t"].iloc[0] + 5.0) & (state["t"] < truth.attrs["touchdown_time"])]
     mid = airborne.iloc[len(airborne) // 2]
     biases = RecorderConfig.from_dict(scenario.recorder).biases_si()

@@ -9,7 +9,6 @@ follow; by default the prior's 1-sigma is 0.01 (compat.py, "Observability").
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 
@@ -18,10 +17,8 @@ import pytest
 
 from neurofuzzy.errors import NeurofuzzyWarning
 from neurofuzzy.flight.compat import reconstruct
-from neurofuzzy.flight.fdr import read_fdr
-from neurofuzzy.simulation.family import natural_flight
 from neurofuzzy.simulation.recorder import RecorderConfig
-from neurofuzzy.simulation.simulate import simulate
+from _family import reconstructed_member
 from test_compat import DEG, _flight, _record
 
 KT = 1852.0 / 3600.0
@@ -72,13 +69,8 @@ def test_787_crosswind_sideslip_wind_and_vane_bias():
     near the ground pulled CY0 to 0.017 and the whole approach carried a 0.8-deg sideslip offset
     (beta 0.88 deg, W_y 2.6 kt RMS); with the default 0.36 deg, 1.09 kt; the vane bias within
     0.13 deg either way."""
-    flight = natural_flight(2005)
-    scenario = dataclasses.replace(flight.scenario,
-                                   derivatives=dataclasses.replace(flight.scenario.derivatives, enabled=False))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NeurofuzzyWarning)
-        fdr, truth = simulate(scenario)
-        state = reconstruct(read_fdr(fdr), scenario.aircraft_path)
+    flight, truth, state = reconstructed_member(2005)
+    scenario = flight.scenario
     t = state["t"]
     rows = ((t > t.iloc[0] + 5.0) & (t < truth.attrs["touchdown_time"])).to_numpy()
     assert math.sqrt(np.mean(_error(state, truth, "beta", rows) ** 2)) < 0.5 * DEG
