@@ -44,6 +44,8 @@ def test_the_documented_config_file_is_the_defaults():
     ({"ensembles": {"flm_members": 1}}, [], r"^ensembles: flm_members: expected at least 2"),
     ({}, ["compat.gate_sigma="], r"no value after '='"),
     ({"threads": 0}, [], r"threads"),
+    ({}, ["analysis.set_points.grid=flwn"], r"^analysis\.set_points\.grid: expected one of \['flown', 'paper'\]"),
+    ({}, ["analysis.set_points.quantiles=[0.1, 1.5]"], r"^analysis\.set_points: .*quantiles must be .* in \[0, 1\]"),
 ])
 def test_config_errors_name_their_key(raw, overrides, message):
     with pytest.raises(ConfigError, match=message):
