@@ -199,7 +199,7 @@ def test_analyse_writes_the_whole_run_folder(analysed):
     flown = np.degrees(processed.loc[processed["model_row"].astype(bool), "alpha"])
     expected = {f"alpha={a:g} deg" for a in np.round(np.quantile(flown, (0.1, 0.5, 0.9)), 1) + 0.0}
     assert set(table4.loc[table4["derivative"] == "CNa", "condition"]) == expected
-    assert "quantiles of the airborne rows: the flown conditions" in (out / "report.md").read_text()
+    assert "quantiles of the rows the models were trained on: the flown conditions" in (out / "report.md").read_text()
     # the verdicts' CSV carries the numbers behind them: a "local fit disagrees" is a difference over the limit
     verdicts = pd.read_csv(out / "report_table_identifiability.csv")
     assert {"variance_inflation", "local_slope", "local_slope_difference", "reconstruction_change"} <= set(verdicts)

@@ -299,7 +299,7 @@ def test_the_hysteresis_table_says_which_loops_the_record_cannot_hold():
 
 @pytest.mark.parametrize("grid, says", [
     ("flown", "alpha at 2.4/5.6 deg for the longitudinal derivatives, beta at -1 deg for the lateral derivatives "
-              "(the 0.1/0.9 quantiles of the airborne rows: the flown conditions)"),
+              "(the 0.1/0.9 quantiles of the rows the models were trained on: the flown conditions)"),
     ("paper", "alpha at 2.4/5.6 deg for the longitudinal derivatives, beta at -1 deg for the lateral derivatives "
               "(the paper's fixed angles, flown or not)"),
 ])
