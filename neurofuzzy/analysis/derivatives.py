@@ -416,10 +416,10 @@ class SetPointConfig:
     """The angles of the Table-4 set points (``analysis.set_points`` of a pipeline config).
 
     ``grid="flown"`` (the default): alpha and beta at the ``quantiles`` of the rows the models were
-    trained on (the flight's model rows), rounded to ``resolution_deg`` (a value repeated by the rounding once): the conditions the
-    aircraft flew. A natural approach flies alpha 2-6 deg and beta within a few degrees of zero, so
-    the paper's set points at alpha 0 and 10 deg and beta -5 and -10 deg lie outside its data and
-    could only be the models' extrapolation. ``grid="paper"``: alpha at ``alpha_deg`` and beta at
+    trained on (the flight's model rows), rounded to ``resolution_deg`` (a value repeated by the
+    rounding once): the conditions the aircraft flew. A natural approach flies alpha 2-6 deg and
+    beta within a few degrees of zero, so the paper's set points at alpha 0 and 10 deg and beta -5
+    and -10 deg lie outside its data and could only be the models' extrapolation. ``grid="paper"``: alpha at ``alpha_deg`` and beta at
     ``beta_deg`` (the paper's Table 4: 0/5/10 and 0/-5/-10 deg), whether flown or not, for a
     comparison with the paper or across flights at the same conditions.
     """

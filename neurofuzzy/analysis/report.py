@@ -931,7 +931,8 @@ def _set_point_text(table4: pd.DataFrame, facts: Mapping[str, str]) -> str:
     text = ", ".join(f"{sweep} at {angles[sweep]} deg for the {kind} derivatives"
                      for sweep, kind in (("alpha", "longitudinal"), ("beta", "lateral")) if angles[sweep])
     if facts.get("set_point_grid") == "flown":
-        return text + f" (the {facts.get('set_point_quantiles', '')} quantiles of the rows the models were trained on: the flown conditions)"
+        return text + (f" (the {facts.get('set_point_quantiles', '')} quantiles of the rows the models were "
+                       "trained on: the flown conditions)")
     if facts.get("set_point_grid") == "paper":
         return text + " (the paper's fixed angles, flown or not)"
     return text
