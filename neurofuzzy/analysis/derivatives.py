@@ -419,9 +419,9 @@ class SetPointConfig:
     trained on (the flight's model rows), rounded to ``resolution_deg`` (a value repeated by the
     rounding once): the conditions the aircraft flew. A natural approach flies alpha 2-6 deg and
     beta within a few degrees of zero, so the paper's set points at alpha 0 and 10 deg and beta -5
-    and -10 deg lie outside its data and could only be the models' extrapolation. ``grid="paper"``: alpha at ``alpha_deg`` and beta at
-    ``beta_deg`` (the paper's Table 4: 0/5/10 and 0/-5/-10 deg), whether flown or not, for a
-    comparison with the paper or across flights at the same conditions.
+    and -10 deg lie outside its data and could only be the models' extrapolation. ``grid="paper"``:
+    alpha at ``alpha_deg`` and beta at ``beta_deg`` (the paper's Table 4: 0/5/10 and 0/-5/-10 deg),
+    whether flown or not, for a comparison with the paper or across flights at the same conditions.
     """
 
     grid: Literal["flown", "paper"] = "flown"
@@ -470,20 +470,20 @@ def set_point_conditions(
     """Set-point conditions in the form of Table 4, from the flight's processed table.
 
     Rows: one per ``alpha_deg`` value (``sweep == "alpha"``) and one per ``beta_deg`` value
-    (``sweep == "beta"``, alpha at its flight mean); :meth:`SetPointConfig.angles` gives the
-    angles of a grid. In every row the dynamic inputs (:data:`DYNAMIC_INPUTS`) and ``phi``, and
-    ``beta`` on the alpha sweep, are zero, as in the paper, where zero lies inside their range over
-    the flight; where it does not (an approach never has ``hdot = 0``, a harmonic fit rarely gives
-    ``k1 = 0``, a crabbed flight may never fly zero sideslip) they take the flown value nearest to
-    zero, so that a set point does not extrapolate the model in an input it is not about. Controls (:data:`CONTROL_INPUTS`),
-    ``mach``, ``V``, ``h``, ``h_b`` are at their flight means (over the ``airborne`` rows where
-    the table has that column). ``envelope`` (name -> (min, max), optional: the models' common
-    training envelope) narrows the range in which the value nearest to zero is taken, so that it
-    lies inside every model's envelope where the models were fitted on part of the rows (a
-    validation split). ``overrides`` (name -> SI value) replace any of these in every
-    row, e.g. ``{"da": 0.0, "dr": 0.0}`` as in the paper. Only columns present in ``flight``
-    appear. Returns a DataFrame with ``condition`` (label, e.g. ``"alpha=5 deg"``), ``sweep`` and
-    the input columns.
+    (``sweep == "beta"``, alpha at its flight mean); :meth:`SetPointConfig.angles` gives the angles
+    of a grid. In every row the dynamic inputs (:data:`DYNAMIC_INPUTS`) and ``phi``, and ``beta`` on the
+    alpha sweep, are zero, as in the paper, where zero lies inside their range over the flight;
+    where it does not (an approach never has ``hdot = 0``, a harmonic fit rarely gives ``k1 = 0``, a
+    crabbed flight may never fly zero sideslip) they take the flown value nearest to zero, so that a
+    set point does not extrapolate the model in an input it is not about. Controls
+    (:data:`CONTROL_INPUTS`), ``mach``, ``V``, ``h``, ``h_b`` are at their flight means (over the
+    ``airborne`` rows where the table has that column). ``envelope`` (name -> (min, max), optional:
+    the models' common training envelope) narrows the range in which the value nearest to zero is
+    taken, so that it lies inside every model's envelope where the models were fitted on part of the
+    rows (a validation split). ``overrides`` (name -> SI value) replace any of these in every row,
+    e.g. ``{"da": 0.0, "dr": 0.0}`` as in the paper. Only columns present in ``flight`` appear.
+    Returns a DataFrame with ``condition`` (label, e.g. ``"alpha=5 deg"``), ``sweep`` and the input
+    columns.
     """
     if not isinstance(flight, pd.DataFrame):
         raise TypeError(f"flight must be a DataFrame (the processed table), got {type(flight).__name__}")
