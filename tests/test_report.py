@@ -304,8 +304,22 @@ def test_the_hysteresis_table_says_which_loops_the_record_cannot_hold():
               "(the paper's fixed angles, flown or not)"),
 ])
 def test_the_report_says_where_the_set_points_lie(tmp_path, grid, says):
-    t4 = pd.DataFrame({"derivative": ["CNa", "CNa", "CYb"], "condition": ["alpha=2.4 deg", "alpha=5.6 deg", "beta=-1 deg"],
+    t4 = pd.DataFrame({"derivative": ["CNa", "CNa", "CYb"],
+                       "condition": ["alpha=2.4 deg", "alpha=5.6 deg", "beta=-1 deg"],
                        "model": ["FLM"] * 3, "estimate": [4.5, 4.4, -1.0], "lower": np.nan, "upper": np.nan,
                        "truth": np.nan})
     path = write_report(tmp_path, table4=t4, facts={"set_point_grid": grid, "set_point_quantiles": "0.1/0.9"})
     assert says in path.read_text()
+
+
+def test_the_findings_write_one_estimate_at_several_set_points_once(tmp_path):
+    """A model linear in beta gives the same CYb at every beta set point: written once with the
+    conditions together; an estimate that differs stays apart."""
+    t4 = pd.DataFrame({"derivative": ["CYb"] * 4,
+                       "condition": ["beta=-0.4 deg", "beta=0 deg", "beta=0.4 deg", "beta=0 deg"],
+                       "model": ["FLM", "FLM", "FLM", "FFNN"], "estimate": [-1.08, -1.08, -1.08, -1.06],
+                       "lower": [-1.15] * 4, "upper": [-1.07] * 4, "truth": [-1.19] * 4})
+    verdicts = t4[["derivative", "condition", "model"]].assign(identifiable=True, reason="identified")
+    text = write_report(tmp_path, table4=t4, extra_tables={"identifiability": verdicts}).read_text()
+    assert ("**CYb** [1/rad]: FLM -1.08 [-1.15, -1.07] at beta=-0.4/0/0.4 deg (truth -1.19); "
+            "FFNN -1.06 [-1.15, -1.07] at beta=0 deg (truth -1.19)") in text

@@ -679,9 +679,14 @@ def _identified_items(table4: pd.DataFrame, identifiability: pd.DataFrame | None
             found = [r for r in by_model.itertuples() if verdicts.get((derivative, r.condition, model)) == "yes"]
             if not found:
                 continue
-            values = ", ".join(
-                f"{_number(r.estimate)} {_band(r.lower, r.upper)} at {r.condition}"
-                + (f" (truth {_number(r.truth, 3)})" if math.isfinite(r.truth) else "") for r in found)
+            # the same estimate, band and truth at several set points (a model linear in the
+            # swept angle) is written once, with its conditions together
+            shown: dict[tuple[str, str], list[str]] = {}
+            for r in found:
+                truth = f" (truth {_number(r.truth, 3)})" if math.isfinite(r.truth) else ""
+                shown.setdefault((f"{_number(r.estimate)} {_band(r.lower, r.upper)}", truth), []).append(r.condition)
+            values = ", ".join(f"{estimate} at {_conditions_text(conditions)}{truth}"
+                               for (estimate, truth), conditions in shown.items())
             parts.append(f"{model} {values}")
         if parts:
             unit = derivative_label(derivative).split(" ", 1)[1]
@@ -921,13 +926,26 @@ def _link(name: str, run_dir: Path) -> str:
     return f"[{name}]({name})" if (run_dir / name).is_file() else name
 
 
+def _sweep_angles(conditions: Sequence[str], sweep: str) -> str:
+    """The angles of the ``sweep`` conditions (labels ``"<sweep>=<angle> deg"``) joined by "/"."""
+    return "/".join(c[len(sweep) + 1:-len(" deg")] for c in conditions
+                    if c.startswith(f"{sweep}=") and c.endswith(" deg"))
+
+
+def _conditions_text(conditions: Sequence[str]) -> str:
+    """Set-point labels of one sweep together (``"beta=-0.4/0/0.4 deg"``), else listed."""
+    for sweep in ("alpha", "beta"):
+        angles = _sweep_angles(conditions, sweep)
+        if angles and angles.count("/") == len(conditions) - 1:
+            return f"{sweep}={angles} deg"
+    return ", ".join(conditions)
+
+
 def _set_point_text(table4: pd.DataFrame, facts: Mapping[str, str]) -> str:
     """Where the set points of ``table4`` lie: the angles of its conditions and, from ``facts``
     (``set_point_grid``, ``set_point_quantiles``), how they were chosen."""
     conditions = list(dict.fromkeys(table4["condition"].astype(str)))
-    angles = {sweep: "/".join(c[len(sweep) + 1:-len(" deg")] for c in conditions
-                              if c.startswith(f"{sweep}=") and c.endswith(" deg"))
-              for sweep in ("alpha", "beta")}
+    angles = {sweep: _sweep_angles(conditions, sweep) for sweep in ("alpha", "beta")}
     text = ", ".join(f"{sweep} at {angles[sweep]} deg for the {kind} derivatives"
                      for sweep, kind in (("alpha", "longitudinal"), ("beta", "lateral")) if angles[sweep])
     if facts.get("set_point_grid") == "flown":
