@@ -209,7 +209,11 @@ def test_analysis_report_end_to_end_on_analytic_models(tmp_path):
     assert table4[table4.model == "FFNN"]["lower"].isna().all()
     np.testing.assert_allclose(cmde["truth"], -1.0)
     cna = table4[(table4.derivative == "CNa") & (table4.model == "FLM")]
-    np.testing.assert_allclose(cna["truth"], 5.0 + np.array([0.0, 5.0, 10.0]) * DEG)
+    # the truth at the very set points the models are evaluated at: the flown alpha (10/50/90 %
+    # quantiles of the airborne rows, to 0.1 deg)
+    alphas = np.round(np.quantile(np.degrees(flight.loc[flight["airborne"], "alpha"]), (0.1, 0.5, 0.9)), 1)
+    assert list(cna["condition"]) == [f"alpha={a:g} deg" for a in alphas]
+    np.testing.assert_allclose(cna["truth"], 5.0 + alphas * DEG)
     assert table4[table4.derivative == "Cnb"]["truth"].isna().all()
     text = path.read_text()
     assert "Data files" in text and "data_ground_effect.csv" in text
