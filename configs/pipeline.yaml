@@ -50,7 +50,7 @@ compat:
   q_angular_acceleration: null   # random walk of p_dot, q_dot, r_dot; one number or [roll, pitch, yaw]; null: per axis
   q_angular_acceleration_ground: 1.0  # added on the ground (the gear's moments)
   q_velocity_ground: 0.3         # added on the ground (the gear's impulses between accelerometer samples)
-  moment_cn_window: 3            # samples of the 8-Hz a_N averaged for the pitch relation's CN
+  moment_cn_window: 1            # samples of the 8-Hz a_N averaged for the pitch relation's CN (1: none)
   moment_thrust: true            # the pitch relation adds the engines' pitching moment (sum z_i T_i / Iyy, spool speeds)
   q_wind: 3.0                    # random walk of the wind [m/s/sqrt(s)]; about 1 suits a smooth wind
   q_accel_bias: 1.0e-05          # [m/s^2/sqrt(s)]

@@ -288,22 +288,25 @@ def test_moment_increments_drive_the_angular_accelerations(rng):
     np.testing.assert_array_equal(compat._add_moment_increments(x, z1, Phi_g, grounded, 1), plain)
 
 
-def test_pitch_relation_reads_the_smoothed_measured_cn(turning_record):
-    # the pitch relation's second input is CN_m = a_N / (k V^2), a centred moving mean over
-    # moment_cn_window accelerometer samples, at the elevator samples
+def test_pitch_relation_reads_the_measured_cn_at_the_accelerometer_samples(turning_record):
+    # the pitch relation runs at the a_N samples (8 Hz) inside the elevator's record, its second
+    # input CN_m = a_N / (k V^2) there (a centred moving mean over moment_cn_window samples), the
+    # elevator linear between its 4-Hz samples (a ramp: exact)
     record = FDRRecord(dict(turning_record.channels), turning_record.meta)
     t_an = record["a_N"].t
-    record.channels["de"] = Channel("de", t_an[::2], np.zeros(len(t_an[::2])), "rad", 4.0)
+    inside = slice(3, 3 + 2 * ((len(t_an) - 7) // 2) + 1)  # the elevator's first to last sample
+    t_de = t_an[inside][::2]
+    record.channels["de"] = Channel("de", t_de, 0.01 * t_de - 0.05, "rad", 4.0)
     aircraft = load_aircraft()
     t_va, va = compat._true_airspeed(record)
     cn = record["a_N"].values / (compat._side_force_factor(record, t_an, aircraft) * np.interp(t_an, t_va, va) ** 2)
     for window in (1, 3):
         t, _, _, _, de, second = compat._moment_channels(record, aircraft, ("pitch",), window)["moment_m"]
-        np.testing.assert_array_equal(t, t_an[::2])
-        inner = slice(2, -2)  # away from the ends, where the mean is padded
+        np.testing.assert_array_equal(t, t_an[inside])
+        np.testing.assert_allclose(de, 0.01 * t - 0.05, rtol=0, atol=1e-15)
         expected = cn if window == 1 else np.convolve(cn, np.ones(3) / 3, mode="same")
-        np.testing.assert_allclose(second[inner], expected[::2][inner], rtol=1e-12)
-    assert np.std(np.diff(second)) < np.std(np.diff(cn[::2]))  # the mean removes sample noise
+        np.testing.assert_allclose(second, expected[inside], rtol=1e-12)
+    assert np.std(np.diff(second)) < np.std(np.diff(cn[inside]))  # the mean removes sample noise
 
 
 def test_pitch_relation_carries_the_engines_pitching_moment(turning_record):

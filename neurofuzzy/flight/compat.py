@@ -60,13 +60,18 @@ estimation, Jategaonkar 2015 sec. 7.2)
     0 = p_dot - Q_l (l_0 + l_b beta + l_p p b/(2V) + l_r r b/(2V) + l_da da + l_dr dr),  Q_l = qbar S b / Ixx
 
 with r_dot and n_* (Izz) alike, and 0 = q_dot - Q_m (m_0 + m_N CN_m + m_q q cbar/(2V) + m_de de)
-- sum_i z_i T_i / Iyy at the elevator samples (Iyy, cbar; ``moment_thrust``: the engines' pitching
-moment from the recorded spool speeds, the aircraft's thrust model and engine positions, a known
-input), CN_m = a_N / (qbar S / m) the measured normal-force
-coefficient (a centred mean of ``moment_cn_window`` samples): alpha's pitching moment is
-(Cma / CNa) CN about the aerodynamic centre, and the 8-Hz accelerometer sees the gusts between
-the vane samples. The gains are states that start at 0 (no prior aerodynamic model; they absorb
-the inertia coupling through Ixz), so a relation says only that the angular accelerations follow
+- sum_i z_i T_i / Iyy at the accelerometer's airborne samples (Iyy, cbar; ``moment_thrust``: the
+engines' pitching moment from the recorded spool speeds, the aircraft's thrust model and engine
+positions, a known input), CN_m = a_N / (qbar S / m) the measured normal-force coefficient (a
+centred mean of ``moment_cn_window`` samples, by default none) and de linear between its
+samples: alpha's pitching moment is (Cma / CNa) CN about the aerodynamic centre, and the 8-Hz
+accelerometer sees the gusts between the vane samples. The pitch relation runs at the 8-Hz a_N,
+not at the 4-Hz elevator, because gusts drive q_dot through alpha faster than the attitudes
+resolve: on the 787-8 flights of bench/natural_accuracy.py's tuning seeds 37-55 % of q_dot's
+variance lies above 0.5 Hz and 16-22 % above 2 Hz (737: 6-11 % and 2-5 %), and at the elevator
+samples CN_m's 2-4 Hz band is lost (without the 3-sample mean it aliases). The gains are
+states that start at 0 (no prior aerodynamic model; they absorb the inertia coupling through
+Ixz), so a relation says only that the angular accelerations follow
 the recorded controls, sideslip and rates linearly with slowly varying gains; l_0, m_0, n_0
 follow trims, flaps and thrust asymmetry. By default each relation runs where the record has its
 controls (da and dr; de), airborne up to the last ``wow`` sample without weight (the contact lies
@@ -77,11 +82,13 @@ leave unexplained, so it does not shrink their gains.
 
 Accuracy (bench/compat_accuracy.py, against the JSBSim truth, crosswind / microburst / calm
 scenarios with the default options; the tables and the history of the options are in
-bench/README.md): W_z 0.90 / 0.57 / 0.65 kt RMS; R^2 of Cm 0.956 / 0.898 / 0.72, Cn 0.985 /
-0.893, Cl 0.993 / 0.954. What limits it: the 1-Hz vane and the vane-bias/vertical-wind
-ambiguity (W_z), the 4-Hz attitudes with a 0.35-deg LSB and the absence of rate gyros (the
-moment coefficients; natural flights without identification inputs excite the relations less,
-issue 10); the relations carry the linear structure only as far as the data do not contradict it.
+bench/README.md): W_z 0.90 / 0.57 / 0.65 kt RMS; R^2 of Cm 0.967 / 0.916 / 0.66 (0.956 / 0.896 /
+0.725 with the pitch relation at the elevator samples: in calm air the 8-Hz CN_m carries more
+accelerometer noise than gusts), Cn 0.985 / 0.893, Cl 0.993 / 0.954. What limits it: the 1-Hz
+vane and the vane-bias/vertical-wind ambiguity (W_z), the 4-Hz attitudes with a 0.35-deg LSB and
+the absence of rate gyros (the moment coefficients; natural flights without identification
+inputs excite the relations less, issue 10); the relations carry the linear structure only as
+far as the data do not contradict it.
 
 Recorded wind. ``wind_speed``/``wind_from`` (computed by the air-data computer assuming zero
 sideslip) are never fed to the filter unless ``recorded_wind=True``; :func:`wind_table` compares
@@ -122,8 +129,12 @@ _MEASUREMENT_STD = {
     "theta": 0.2 * RAD_PER_DEG, "phi": 0.2 * RAD_PER_DEG, "psi": 0.3 * RAD_PER_DEG, "V_G": 0.5, "drift": 0.3 * RAD_PER_DEG,
     "hdot": 0.3, "alpha": 0.3 * RAD_PER_DEG, "V_a": 0.5, "h_radio": 1.0, "V_N": 0.3, "V_E": 0.3,
     "x_N": 5.0, "y_E": 5.0, "a_y": 0.05, "a_N": 0.1, "W_N": 1.0, "W_E": 1.0, "W_D": 1.0,
-    "moment_l": 0.005, "moment_m": 0.005, "moment_n": 0.005,
+    "moment_l": 0.005, "moment_m": 0.01, "moment_n": 0.005,
 }
+# moment_m: the pitch relation's equation error at the 8-Hz a_N samples, 0.002-0.016 rad/s^2 RMS
+# (median 0.0065) on the tuning seeds of bench/natural_accuracy.py with lag-1 correlation
+# 0.15-0.55; tuning seeds 0.005 / 0.007 / 0.01 / 0.014: q_dot R^2 median 0.779 / 0.783 / 0.788 /
+# 0.792, q 0.084 / 0.079 / 0.075 / 0.074 deg/s RMS (0.074 at 0.005 with the 4-Hz relation).
 
 # Axes of the moment relation -> pseudo-measurement channel, first parameter index, count.
 MOMENT_AXES = {"roll": ("moment_l", km.L0, 6), "pitch": ("moment_m", km.M0, 4), "yaw": ("moment_n", km.N0, 6)}
@@ -195,7 +206,11 @@ class CompatOptions:
             aerodynamic Cm's 0.0042 (seed 2008); chosen on the tuning seeds (bench/README.md,
             issue 10 fifth pass: 787-8 q_dot R^2 +0.005, the 737 unchanged).
         moment_cn_window: samples of the 8-Hz a_N in the centred moving mean that gives the
-            pitch relation its CN_m (the accelerometer's 0.0039-g LSB and noise; 1: none).
+            pitch relation its CN_m (the accelerometer's 0.0039-g LSB and noise; 1: none, the
+            default). With the relation at the elevator's 4-Hz samples 3 was best (it kept CN_m
+            from aliasing); at the accelerometer's samples the mean only removes gust content: on
+            the tuning seeds 1 / 3 (moment_m noise 0.005), q_dot R^2 median 0.670 / 0.585 (787-8),
+            0.882 / 0.871 (737).
         std0_moment, std0_moment_damping: prior 1-sigma (mean 0) of the moment-relation
             parameters, and of the rate derivatives l_p, l_r / m_q / n_p, n_r (roll, pitch, yaw).
         q_moment, q_moment_bias: random walks of those parameters and of l_0, m_0, n_0 [1/sqrt(s)].
@@ -285,7 +300,7 @@ class CompatOptions:
     q_angular_acceleration: float | tuple[float, float, float] | None = None
     q_angular_acceleration_ground: float = 1.0
     q_velocity_ground: float = 0.3
-    moment_cn_window: int = 3
+    moment_cn_window: int = 1
     moment_thrust: bool = True
     q_wind: float = 3.0
     q_accel_bias: float = 1e-5
@@ -565,10 +580,24 @@ def _thrust_pitch_acceleration(record, times: np.ndarray, aircraft: Aircraft) ->
     return moment / aircraft.Iyy
 
 
+def _relation_samples(record, aircraft: Aircraft, control: str,
+                      times: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Sample times ``(m,)`` [s] of one moment relation and its control there [rad]: the airborne
+    samples of ``control`` where ``times`` is None, else those of ``times`` (already airborne)
+    within the control's record, the control linear between its samples."""
+    t, u = _samples(record, control)
+    if times is None:
+        airborne = ~_on_ground(record, t, aircraft, possibly=True)
+        return t[airborne], u[airborne]
+    inside = times[(times >= t[0]) & (times <= t[-1])]
+    return inside, np.interp(inside, t, u)
+
+
 def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int, thrust_moment: bool = True) -> dict:
-    """Pseudo-measurements of the moment relations of ``axes`` at the control samples (airborne):
-    the angular acceleration the relation does not model (the engines' pitching moment with
-    ``thrust_moment``, else 0) and the relation's inputs."""
+    """Pseudo-measurements of the moment relations of ``axes``, airborne: the lateral ones at the
+    aileron samples, the pitch one at the accelerometer's a_N samples (module docstring, "Moment
+    relations"): the angular acceleration the relation does not model (the engines' pitching
+    moment with ``thrust_moment``, else 0) and the relation's inputs."""
     t_va, va = _true_airspeed(record)
     t_an, a_n = _samples(record, "a_N")
     airborne = ~_on_ground(record, t_an, aircraft, possibly=True)  # the mean must not reach the gear's forces
@@ -589,9 +618,7 @@ def _moment_channels(record, aircraft: Aircraft, axes, cn_window: int, thrust_mo
     ):
         if name not in (MOMENT_AXES[a][0] for a in axes):
             continue
-        t, u = _samples(record, control)
-        airborne = ~_on_ground(record, t, aircraft, possibly=True)
-        t, u = t[airborne], u[airborne]
+        t, u = _relation_samples(record, aircraft, control, t_an if name == "moment_m" else None)
         speed = np.interp(t, t_va, va)
         # Q = qbar S l / I = (rho S / (2 m)) m V^2 l / I
         gain = _side_force_factor(record, t, aircraft) * aircraft.mass * speed**2 * length / inertia
