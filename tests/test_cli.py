@@ -116,10 +116,10 @@ def test_default_main_job_finds_the_microburst_and_fits_the_force_coefficients(d
 @pytest.mark.slow
 @pytest.mark.xfail(strict=False, reason=(
     "known miss, measured on natural:0 (the 737 through a microburst, no identification inputs) on "
-    "2026-12-22: held-out R^2 of 8 of 12 models >= 0.95; Cm FLM 0.942, Cm FFNN 0.925, Cn FLM 0.932, "
-    "Cn FFNN 0.909, Cl FFNN 0.944 (the moment coefficients from 4-Hz attitudes without rate gyros or "
-    "control inputs that excite them; over the natural family 1 of 24 flights has all 12: bench/README.md, "
-    "Issue 10)"))
+    "2026-12-22: held-out R^2 of 9 of 12 models >= 0.95; Cm FFNN 0.936, Cn FLM 0.932, Cn FFNN 0.909, "
+    "Cl FFNN 0.943 (Cm FLM 0.962 since the pitch relation runs at the 8-Hz accelerometer's samples; the "
+    "moment coefficients from 4-Hz attitudes without rate gyros or control inputs that excite them; over "
+    "the natural family 1 of 24 flights has all 12: bench/README.md, Issue 10)"))
 def test_default_main_job_models_reach_the_table3_target(default_main_job):
     """Issue 5's Table 3 target on the default (natural) flight: every model R^2 >= 0.95 on its
     held-out blocks."""
@@ -142,15 +142,12 @@ def test_default_main_job_identifies_every_targeted_derivative(default_main_job)
 @pytest.mark.slow
 @pytest.mark.parametrize("model", [
     # measured on natural:0 on 2026-12-22 with Table 4 at the flown conditions (alpha 2.4/3.8/5.6 deg,
-    # beta -0.4/0/0.4 deg): the FLM's identified targeted set points are CYb, 9.3 % off; its CNa
-    # (3.75 against 4.47, 16 % off) is no longer called identified: the local fit disagrees
+    # beta -0.4/0/0.4 deg): the FLM's identified targeted set points are CYb, 9.3 % off (its CNa, 16 %
+    # off, is not called identified: the local fit disagrees); the FFNN's CYb at beta = 0, 13.1 % off,
+    # and CNa at alpha = 3.8 deg, 11.5 % (the FFNN's CYb is close to the limit: 15.3 % at beta = 0.4
+    # deg with the pitch relation at the elevator's samples, 14.5 % with CY0's wider prior before)
     "FLM",
-    pytest.param("FFNN", marks=pytest.mark.xfail(strict=False, reason=(
-        "known miss, measured on natural:0 on 2026-12-22 with Table 4 at the flown conditions: the FFNN's CYb "
-        "is called identified at beta = -0.4/0/0.4 deg 14.7 / 11.4 / 15.3 % off (14.0 / 10.8 / 14.5 % before "
-        "CY0's prior 1-sigma went from 0.02 to 0.01, which moves this flight's beta by at most 0.03 deg: the "
-        "FFNN's CYb is that sensitive; CNa at alpha = 3.8 deg 11.8 %). Over the natural family 73 % of "
-        "the derivatives called identified are within 15 % on the tuning seeds (bench/README.md, Issue 10)"))),
+    "FFNN",
 ])
 def test_default_main_job_identified_derivatives_within_15_percent(default_main_job, model):
     """The identifiability verdict stays honest on the natural flight: every targeted set point
