@@ -463,7 +463,13 @@ def _on_ground(record, times: np.ndarray, aircraft: Aircraft, *, possibly: bool 
 
 
 def _side_force_factor(record, times: np.ndarray, aircraft: Aircraft) -> np.ndarray:
-    """k = rho S / (2 m) [1/m] at ``times`` ``(m,)``; rho from h_p and T_s, else ISA at h_radio."""
+    """k = rho S / (2 m) [1/m] at ``times`` ``(m,)`` (:func:`_air_density`)."""
+    return _air_density(record, times) * aircraft.S / (2.0 * aircraft.mass)
+
+
+def _air_density(record, times: np.ndarray) -> np.ndarray:
+    """rho [kg/m^3] at ``times`` ``(m,)``: from h_p and T_s, else ISA at h_p, else at h_radio, else
+    ISA sea level (with a DataWarning)."""
     if "h_p" in record:
         t, hp = _samples(record, "h_p")
         hp = np.interp(times, t, hp)
@@ -480,10 +486,10 @@ def _side_force_factor(record, times: np.ndarray, aircraft: Aircraft) -> np.ndar
     else:
         warnings.warn(
             "record has neither h_p nor h_radio: the side-force relation uses ISA sea-level density",
-            DataWarning, stacklevel=3,
+            DataWarning, stacklevel=4,
         )
         rho = np.full(times.shape, density(isa_pressure(0.0), isa_temperature(0.0)))
-    return rho * aircraft.S / (2.0 * aircraft.mass)
+    return rho
 
 
 @dataclass
@@ -567,7 +573,7 @@ def _thrust_pitch_acceleration(record, times: np.ndarray, aircraft: Aircraft) ->
     if aircraft.thrust_model is None or spool is None or not aircraft.engines:
         return np.zeros(times.shape)
     t_va, va = _true_airspeed(record)
-    rho = _side_force_factor(record, times, aircraft) * 2.0 * aircraft.mass / aircraft.S
+    rho = _air_density(record, times)
     if "T_s" in record:
         temperature = np.interp(times, *_samples(record, "T_s"))
     else:  # ISA at the pressure height (or sea level)
