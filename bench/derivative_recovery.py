@@ -52,7 +52,7 @@ def _truth_data_flm(run_dir: Path) -> pd.DataFrame:
     states; set-point estimates."""
     from dataclasses import replace
 
-    from neurofuzzy.analysis.derivatives import set_point_conditions, set_point_table
+    from neurofuzzy.analysis.derivatives import set_point_table
     from neurofuzzy.flight import load_aircraft
     from neurofuzzy.pipeline import PipelineConfig
     from neurofuzzy.pipeline.config import EnsemblesConfig, ModelsConfig
@@ -74,8 +74,7 @@ def _truth_data_flm(run_dir: Path) -> pd.DataFrame:
         stage = models_stage(exact, config, EnsemblesConfig(flm_members=2), runs_dir=tmp)
     # the run's own set points: its grid on the rows its models were trained on
     pipeline = PipelineConfig()
-    alpha_deg, beta_deg = pipeline.analysis.set_points.angles(processed[processed[pipeline.models.rows].astype(bool)])
-    conditions = set_point_conditions(processed, alpha_deg=alpha_deg, beta_deg=beta_deg)
+    conditions = pipeline.analysis.set_points.conditions(processed[processed[pipeline.models.rows].astype(bool)])
     return set_point_table({"FLM(truth data)": stage.ensembles["FLM"]}, conditions, NAMES, aircraft=load_aircraft())
 
 

@@ -193,7 +193,7 @@ def local_slopes(seed: int, t4: pd.DataFrame, config) -> pd.DataFrame:
     whose derivative is about the swept angle (else the code that processes the flight changed
     since the verdicts were saved: an error)."""
     from neurofuzzy.analysis.derivatives import (DEFAULT_DELTAS, LONGITUDINAL, derivative_spec, local_slope,
-                                                 local_slope_difference, reference_lengths, set_point_conditions)
+                                                 local_slope_difference, reference_lengths)
     from neurofuzzy.errors import NeurofuzzyWarning
     from neurofuzzy.pipeline import PipelineConfig
 
@@ -204,9 +204,8 @@ def local_slopes(seed: int, t4: pd.DataFrame, config) -> pd.DataFrame:
         _, _, coefficients = process_recorded(Path(folder), record_config)
     processed = coefficients.processed
     rows = processed[processed[pipeline.models.rows].astype(bool)]
-    conditions = set_point_conditions(rows, overrides=pipeline.analysis.set_point_overrides,
-                                      **dict(zip(("alpha_deg", "beta_deg"), pipeline.analysis.set_points.angles(rows))))
-    conditions = conditions.set_index("condition")
+    conditions = pipeline.analysis.set_points.conditions(
+        rows, overrides=pipeline.analysis.set_point_overrides).set_index("condition")
     lengths, slopes = reference_lengths(aircraft), []
     for r in t4.itertuples():
         spec = derivative_spec(r.derivative)

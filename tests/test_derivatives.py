@@ -209,6 +209,7 @@ def test_flown_set_points_are_the_quantiles_of_the_flown_angles():
     conditions = set_point_conditions(fl, alpha_deg=alpha, beta_deg=beta)
     assert list(conditions["condition"]) == ["alpha=2.4 deg", "alpha=4 deg", "alpha=5.6 deg",
                                              "beta=-2.6 deg", "beta=-1 deg", "beta=0.6 deg"]
+    pd.testing.assert_frame_equal(SetPointConfig().conditions(fl), conditions)
 
 
 @pytest.mark.parametrize("bad, match", [

@@ -447,6 +447,14 @@ class SetPointConfig:
             return self.alpha_deg, self.beta_deg
         return tuple(self._flown(flight, name) for name in ("alpha", "beta"))
 
+    def conditions(self, flight: pd.DataFrame, *, overrides: Mapping[str, float] | None = None,
+                   envelope: Mapping[str, tuple[float, float]] | None = None) -> pd.DataFrame:
+        """:func:`set_point_conditions` of ``flight`` (the rows the models were trained on) at this
+        grid's :meth:`angles`."""
+        alpha_deg, beta_deg = self.angles(flight)
+        return set_point_conditions(flight, alpha_deg=alpha_deg, beta_deg=beta_deg, overrides=overrides,
+                                    envelope=envelope)
+
     def _flown(self, flight: pd.DataFrame, name: str) -> tuple[float, ...]:
         if name not in flight.columns:
             raise ValueError(f"SetPointConfig: the flight table has no {name!r} column for the flown set points")

@@ -177,10 +177,11 @@ def reconstructed_angles(compat_diagnostics: Mapping) -> dict[str, str]:
 
 def _check_reconstructed(reconstructed: Mapping[str, str]) -> None:
     angles = {angle for angle, _, _ in _LOOPS.values()}
+    coefficients = {c for c, _, _ in PHENOMENA.values()}
     for angle, coefficient in reconstructed.items():
-        if angle not in angles or coefficient not in {c for c, _, _ in PHENOMENA.values()}:
+        if angle not in angles or coefficient not in coefficients:
             raise ValueError(f"detect_phenomena: reconstructed maps an angle of {sorted(angles)} to a coefficient "
-                             f"of {sorted({c for c, _, _ in PHENOMENA.values()})}; got {angle!r}: {coefficient!r}")
+                             f"of {sorted(coefficients)}; got {angle!r}: {coefficient!r}")
 
 
 def _members(model: AeroModel | ModelEnsemble) -> tuple[AeroModel, list[AeroModel]]:

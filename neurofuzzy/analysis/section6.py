@@ -24,7 +24,6 @@ from neurofuzzy.analysis.derivatives import (
     derivatives_along_path,
     identifiability,
     reference_lengths,
-    set_point_conditions,
     set_point_table,
     set_point_truth,
 )
@@ -177,10 +176,9 @@ def analyse_models(
 
     # an input held at its flown value nearest zero (k1, hdot) is taken inside every model's
     # envelope: the models were fitted on the training split of these rows
-    alpha_deg, beta_deg = config.set_points.angles(airborne)
-    set_points = set_point_conditions(airborne, alpha_deg=alpha_deg, beta_deg=beta_deg,
-                                      overrides=config.set_point_overrides,
-                                      envelope=common_envelope(m for kind in models.values() for m in kind.values()))
+    set_points = config.set_points.conditions(
+        airborne, overrides=config.set_point_overrides,
+        envelope=common_envelope(m for kind in models.values() for m in kind.values()))
     if true_derivatives is not None:
         truth = set_point_truth(set_points, true_derivatives(set_points.drop(columns=["condition", "sweep"])))
     parts = []
